@@ -1,0 +1,286 @@
+"""Inverse dynamics "A": the paper's analytic Newton-Euler formulation (method 5, Eq. 16-25).
+
+Pure numpy, vectorized over samples and legs, on top of :mod:`stewart_pin.kinematics`.
+
+Sign conventions (all vectors in the base frame B):
+
+- ``F_i`` actuator force of leg i, positive when the actuator *pushes* (extends the leg,
+  pushes the platform away from the base). Pneumatic legs (7-9): ``F_i = Fp``.
+- ``F_M = F^a_M n + F^l_M``: force exerted *by the platform on the leg* at the spherical
+  joint (``F^a_M`` axial scalar, ``F^l_M`` lateral, normal to the leg).
+  The force *by the leg on the platform* is ``-F_M = f n + G`` with ``f = -F^a_M``,
+  ``G = -F^l_M`` (:attr:`AnalyticDynamics.spherical_reactions`).
+- ``M_B``: moment exerted by the base on the leg at the universal joint (only along
+  ``z_i``); ``F_B``: force exerted by the base on the leg at the universal-joint centre.
+
+Leg bodies: cylinder (mass ``m_c``, com ``r_c = c_c n`` from ``u``) and piston (``m_p``, com
+``r_p = (l - c_p) n``), principal inertias ``[Ixx, Iyy, Izz]`` about their coms in the leg
+frame ``(e_x, y, n)``, ``e_x = y x n``; both rotate with the leg angular velocity
+``omega = wx x + wy y``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import KinematicsError
+from .geometry import Mechanism
+from .kinematics import LegKinematics, _aos, _cross, _dot, _soa
+
+__all__ = [
+    "AnalyticDynamics",
+    "inverse_dynamics",
+    "platform_wrench",
+    "kinetic_energy",
+    "potential_energy",
+]
+
+
+@dataclass(frozen=True)
+class AnalyticDynamics:
+    """Result of :func:`inverse_dynamics` (N samples, L legs, base frame B).
+
+    Fields:
+        actuator_forces: (N, 6) ``F_i`` of the electric legs 1-6 (N, + = pushing).
+        leg_forces: (N, L) ``F_i`` of all legs (pneumatic columns = ``Fp``).
+        spherical_reactions: (N, L, 3) force by the leg on the platform, ``f n + G``.
+        spherical_axial: (N, L) ``f`` (+ = the leg pushes the platform).
+        spherical_lateral: (N, L, 3) ``G = -F^l_M`` (normal to the leg).
+        ujoint_moments: (N, L, 3) ``M_B`` (Eq. 17), from the base on the leg.
+        ujoint_forces: (N, L, 3) ``F_B`` from the base on the leg (whole-leg Newton).
+        piston_axial_inertia: (N, L) ``h = m_p (a_p - G) . n`` so that ``F_i = f + h``.
+        platform_wrench: (N, 6) :func:`platform_wrench` (incl. the external wrench).
+    """
+
+    actuator_forces: np.ndarray
+    leg_forces: np.ndarray
+    spherical_reactions: np.ndarray
+    spherical_axial: np.ndarray
+    spherical_lateral: np.ndarray
+    ujoint_moments: np.ndarray
+    ujoint_forces: np.ndarray
+    piston_axial_inertia: np.ndarray
+    platform_wrench: np.ndarray
+
+
+def _external(external_wrench, n: int) -> np.ndarray | None:
+    if external_wrench is None:
+        return None
+    w = np.asarray(external_wrench, dtype=float)
+    if w.shape == (6,):
+        w = np.broadcast_to(w, (n, 6))
+    if w.shape != (n, 6):
+        raise KinematicsError(f"external_wrench: must have shape (6,) or ({n}, 6), got {w.shape}")
+    if not np.all(np.isfinite(w)):
+        raise KinematicsError("external_wrench: must be finite")
+    return w
+
+
+def _check(mech: Mechanism, kin: LegKinematics) -> None:
+    if kin.n_legs != mech.n_legs:
+        raise KinematicsError(
+            f"kin: has {kin.n_legs} legs but the mechanism has {mech.n_legs} "
+            "(computed for another mechanism?)"
+        )
+
+
+def platform_wrench(mech: Mechanism, kin: LegKinematics, external_wrench=None) -> np.ndarray:
+    """Wrench ``W = [F; M]`` (N, 6) the legs must apply on the moving load (moment about the
+    platform origin P, base frame) for its motion, Newton-Euler of the load alone
+    (Eq. 21-22 without the leg terms):
+
+        F = m (a_t - G) - F_ext
+        M = I_t Omegadot + Omega x I_t Omega + r_t x m (a_t - G) - M_ext
+
+    with ``r_t = R c`` (com of the load from P), ``I_t = R I R^T`` (about the com),
+    ``a_t = Pddot + Omegadot x r_t + Omega x (Omega x r_t)``, ``G`` = gravity and the
+    optional external wrench ``[F_ext; M_ext]`` applied on the load ((6,) or (N, 6), moment
+    about P).
+    """
+    _check(mech, kin)
+    load = mech.load
+    m = float(load.mass)
+    R, Om, Omd = kin.R, kin.Omega, kin.Omegadot
+    rt = R @ load.com
+    at = kin.Pddot + np.cross(Omd, rt) + np.cross(Om, np.cross(Om, rt))
+    It = R @ load.inertia @ np.swapaxes(R, 1, 2)
+    IOm = np.einsum("nij,nj->ni", It, Om)
+    IOmd = np.einsum("nij,nj->ni", It, Omd)
+    W = np.empty((kin.n_samples, 6))
+    W[:, :3] = m * (at - mech.gravity)
+    W[:, 3:] = IOmd + np.cross(Om, IOm) + np.cross(rt, W[:, :3])
+    ext = _external(external_wrench, kin.n_samples)
+    if ext is not None:
+        W -= ext
+    return W
+
+
+def inverse_dynamics(mech: Mechanism, kin: LegKinematics, external_wrench=None) -> AnalyticDynamics:
+    """Actuator forces and joint reactions by the paper's Newton-Euler method.
+
+    Per leg (G gravity, ``I = I_c + I_p``, all about/through the U centre ``u``):
+
+    - Eq. 19: ``N = I alpha + omega x I omega + m_c r_c x a_c + m_p r_p x a_p
+      - m_c r_c x G - m_p r_p x G``. Evaluated in the leg frame ``(e_x, y, n)``, where
+      ``omega = (wx b, wy, wx a)`` and ``alpha = (wxdot b - wx wy a, wydot, wxdot a +
+      wx wy b)`` (``a = n.x``, ``b = n.z``), with Euler's equations; the com terms are
+      ``n x [m_c c_c (a_c - G) + m_p (l - c_p)(a_p - G)]``.
+    - Eq. 16: ``M_B + l n x F_M = N`` (whole leg, moments about the fixed point ``u``).
+    - Eq. 17: ``n . M_B = N . n`` and ``M_B || z``  =>  ``M_B = ((N . n) / (n . z)) z``.
+    - Eq. 18: ``n x F^l_M = (N - M_B) / l``  =>  ``F^l_M = (1/l) (N - M_B) x n``: with
+      ``F^l_M`` the lateral force *from the platform on the leg* the paper's sign is right
+      (``n x ((V x n)) = V`` for ``V`` normal to ``n``; ``(N - M_B) . n = 0``).
+    - Eq. 20 along ``n``: ``F_i + F^a_M + m_p G . n = m_p a_p . n`` (the wall support
+      ``F_S`` is normal to the axis), i.e. ``f = -F^a_M = F_i - h`` with
+      ``h = m_p (a_p - G) . n``.
+
+    Platform (Eq. 21-22) with all L legs acting on it by ``f_i n_i + G_i``
+    (``G_i = -F^l_M,i``):
+
+        sum_i [n_i; R s'_i x n_i] f_i + sum_i [G_i; R s'_i x G_i] = W
+
+    with ``W`` = :func:`platform_wrench` (inertia, gravity, external wrench). Eq. 23-24:
+    the pneumatic ``f_i = Fp - h_i`` are known, so per sample
+
+        J_V(1..6)^T f_(1..6) = W - sum_(all i) [G_i; R s'_i x G_i] - J_V(7..9)^T f_(7..9)
+
+    (a batched 6x6 solve). Eq. 25: ``F_i = f_i + h_i`` for the electric legs.
+
+    Finally the base reaction from Newton of the whole leg:
+    ``F_B = m_c a_c + m_p a_p - (m_c + m_p) G - F_M`` with ``F_M = -(f n + G)``.
+
+    ``external_wrench``: force and moment about the platform origin applied on the load
+    (base frame), (6,) or (N, 6). Raises :class:`KinematicsError` when the electric
+    Jacobian is singular or shapes mismatch.
+    """
+    _check(mech, kin)
+    Ns, L = kin.n_samples, kin.n_legs
+    g = mech.gravity.reshape(3, 1, 1)
+    n = _soa(kin.directions)
+    nd = _soa(kin.ndot)
+    ndd = _soa(kin.nddot)
+    x = _soa(kin.ujoint_x)
+    y = _soa(kin.ujoint_y)
+    z = _soa(kin.ujoint_z)
+    rs = _soa(kin.arms)
+    l, ld, ldd = kin.lengths, kin.speeds, kin.accelerations
+    a, b = kin.n_dot_x, kin.n_dot_z
+    wx, wy, wxd, wyd = kin.wx, kin.wy, kin.wxdot, kin.wydot
+
+    mc, cc, mp = mech.cylinder_mass, mech.cylinder_com, mech.piston_mass
+    dp = l - mech.piston_com  # distance of the piston com from u
+    I1, I2, I3 = (mech.cylinder_inertia + mech.piston_inertia).T
+
+    # com accelerations
+    ac = cc * ndd
+    ap = ldd * n
+    ap += (2.0 * ld) * nd
+    ap += dp * ndd
+
+    # Eq. 19 in the leg frame (e_x, y, n): Euler's equations of the two bodies
+    wxwy = wx * wy
+    p, q, r = wx * b, wy, wx * a
+    a1 = wxd * b - wxwy * a
+    a3 = wxd * a + wxwy * b
+    t1 = I1 * a1 + (I3 - I2) * (q * r)
+    t2 = I2 * wyd + (I1 - I3) * (r * p)
+    t3 = I3 * a3 + (I2 - I1) * (p * q)
+    ex = _cross(y, n)
+    acg = ac - g
+    apg = ap - g
+    K = (mc * cc) * acg
+    K += (mp * dp) * apg
+    Nv = _cross(n, K)
+    Nv += t1 * ex
+    Nv += t2 * y
+    Nv += t3 * n
+
+    # Eq. 17-18
+    mu = _dot(Nv, n) / b
+    MB = mu * z
+    Fl = _cross(Nv - MB, n)
+    Fl *= 1.0 / l
+    # Eq. 20: f = F_i - h
+    h = mp * _dot(apg, n)
+
+    # platform: lateral reactions G = -F^l_M act on the load
+    Gsum = -Fl.sum(axis=2)  # (3, N)
+    Msum = -_cross(rs, Fl).sum(axis=2)
+    rsxn = _cross(rs, n)
+    W = platform_wrench(mech, kin, external_wrench)
+    rhs = W.copy()
+    rhs[:, :3] -= Gsum.T
+    rhs[:, 3:] -= Msum.T
+    F = np.empty((Ns, L))
+    if L > 6:
+        fp = mech.pneumatic_force - h[:, 6:]
+        rhs[:, :3] -= np.einsum("knl,nl->nk", n[:, :, 6:], fp)
+        rhs[:, 3:] -= np.einsum("knl,nl->nk", rsxn[:, :, 6:], fp)
+        F[:, 6:] = mech.pneumatic_force
+    A = np.empty((Ns, 6, 6))  # J_V(1..6)^T
+    A[:, :3, :] = np.moveaxis(n[:, :, :6], 0, 1)
+    A[:, 3:, :] = np.moveaxis(rsxn[:, :, :6], 0, 1)
+    try:
+        fe = np.linalg.solve(A, rhs[..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        cond = np.linalg.cond(A)
+        k = int(np.argmax(~np.isfinite(cond) | (cond > 1e15)))
+        raise KinematicsError(
+            f"inverse dynamics: the electric legs' Jacobian is singular at sample {k}"
+        ) from None
+    F[:, :6] = fe + h[:, :6]
+    f = F - h  # axial force of each leg on the platform
+
+    sph = f * n
+    sph -= Fl
+    FB = mc * acg
+    FB += mp * apg
+    FB += sph  # - F_M = + (f n + G)
+    return AnalyticDynamics(
+        actuator_forces=F[:, :6].copy(),
+        leg_forces=F,
+        spherical_reactions=_aos(sph),
+        spherical_axial=f,
+        spherical_lateral=_aos(-Fl),
+        ujoint_moments=_aos(MB),
+        ujoint_forces=_aos(FB),
+        piston_axial_inertia=h,
+        platform_wrench=W,
+    )
+
+
+def kinetic_energy(mech: Mechanism, kin: LegKinematics) -> np.ndarray:
+    """Kinetic energy (N,) of the moving load and all leg bodies (J)."""
+    _check(mech, kin)
+    load = mech.load
+    rt = kin.R @ load.com
+    vt = kin.Pdot + np.cross(kin.Omega, rt)
+    Ob = np.einsum("nji,nj->ni", kin.R, kin.Omega)  # Omega in M axes
+    T = 0.5 * load.mass * (vt * vt).sum(1) + 0.5 * np.einsum("ni,ij,nj->n", Ob, load.inertia, Ob)
+    n, nd, y = _soa(kin.directions), _soa(kin.ndot), _soa(kin.ujoint_y)
+    ex = _cross(y, n)
+    om = _soa(kin.omega)
+    cc, dp = mech.cylinder_com, kin.lengths - mech.piston_com
+    vc = cc * nd
+    vp = kin.speeds * n + dp * nd
+    I = (mech.cylinder_inertia + mech.piston_inertia).T
+    rot = I[0] * _dot(om, ex) ** 2 + I[1] * _dot(om, y) ** 2 + I[2] * _dot(om, n) ** 2
+    legs = 0.5 * (mech.cylinder_mass * _dot(vc, vc) + mech.piston_mass * _dot(vp, vp) + rot)
+    return T + legs.sum(axis=1)
+
+
+def potential_energy(mech: Mechanism, kin: LegKinematics) -> np.ndarray:
+    """Gravitational potential energy (N,) ``-sum m G . r_com`` (zero at the base origin)."""
+    _check(mech, kin)
+    g = mech.gravity
+    load = mech.load
+    V = -load.mass * ((kin.P + kin.R @ load.com) @ g)
+    n = _soa(kin.directions)
+    u = mech.base_joints.T[:, None, :]
+    rc = u + mech.cylinder_com * n
+    rp = u + (kin.lengths - mech.piston_com) * n
+    gg = g.reshape(3, 1, 1)
+    legs = -(mech.cylinder_mass * _dot(rc, gg) + mech.piston_mass * _dot(rp, gg))
+    return V + legs.sum(axis=1)

@@ -1,0 +1,140 @@
+"""Geometry layer: the machine as plain arrays (:class:`Mechanism`), built from params.
+
+Both inverse-dynamics formulations start from the same robot description, but only
+the analytic one reads a :class:`Mechanism`; the Pinocchio one reads the URDF model.
+
+Leg order: legs 1-6 electric (rows 0-5), legs 7-9 pneumatic (rows 6-8, present only
+when the PWCS is enabled).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .joints import circle_points  # noqa: F401  (re-exported for users)
+from .params import LegBodies, RigidBody, RobotParams, UJointAxis
+
+__all__ = ["Mechanism", "mechanism", "ujoint_axes", "home_leg_vectors"]
+
+
+@dataclass(frozen=True)
+class Mechanism:
+    """Everything numeric that kinematics and the analytic dynamics need (SI units).
+
+    Attributes (L = 9 with the PWCS, 6 without):
+        base_joints: (L, 3) universal-joint centres u_i, base frame B.
+        platform_joints: (L, 3) spherical-joint centres s'_i, moving frame M.
+        ujoint_axes: (L, 3) unit base-fixed universal-joint axes x_i, frame B.
+        zh: height of M's origin above B's origin at home (m).
+        min_length, max_length: (L,) allowed leg lengths (m); pneumatic legs without a
+            configured stroke get (0, inf).
+        cylinder_mass, cylinder_com, piston_mass, piston_com: (L,) (kg, m).
+        cylinder_inertia, piston_inertia: (L, 3) principal [Ixx, Iyy, Izz] about the
+            body's centre of mass in the leg frame (z along the leg, y the second U axis).
+        load: platform + payload as one rigid body (M frame).
+        gravity: (3,) m/s^2 in B.
+        pneumatic_force: Fp (N, pushing) of each pneumatic leg (0 without the PWCS).
+    """
+
+    base_joints: np.ndarray
+    platform_joints: np.ndarray
+    ujoint_axes: np.ndarray
+    zh: float
+    min_length: np.ndarray
+    max_length: np.ndarray
+    cylinder_mass: np.ndarray
+    cylinder_com: np.ndarray
+    cylinder_inertia: np.ndarray
+    piston_mass: np.ndarray
+    piston_com: np.ndarray
+    piston_inertia: np.ndarray
+    load: RigidBody
+    gravity: np.ndarray
+    pneumatic_force: float
+
+    @property
+    def n_legs(self) -> int:
+        return self.base_joints.shape[0]
+
+    @property
+    def has_pwcs(self) -> bool:
+        return self.n_legs == 9
+
+
+def home_leg_vectors(base: np.ndarray, platform: np.ndarray, zh: float) -> np.ndarray:
+    """Leg vectors (L, 3) at home, Eq. (1) with P = (0, 0, zh), R = I."""
+    return np.array([0.0, 0.0, zh]) + platform - base
+
+
+def ujoint_axes(
+    base: np.ndarray, platform: np.ndarray, zh: float, convention: UJointAxis
+) -> np.ndarray:
+    """Unit base-fixed universal-joint axes x_i (L, 3) in B for ``convention``.
+
+    All three conventions give horizontal axes; see :class:`UJointAxis`. The leg must
+    never be parallel to x_i (checked by the model when it is built).
+    """
+    convention = UJointAxis(convention)
+    if convention is UJointAxis.PERPENDICULAR:
+        n0 = home_leg_vectors(base, platform, zh)
+        axes = np.cross(n0, [0.0, 0.0, 1.0])
+        # A vertical leg has no horizontal normal: fall back to the tangent.
+        vertical = np.linalg.norm(axes, axis=1) < 1e-9 * np.linalg.norm(n0, axis=1)
+        axes[vertical] = np.cross([0.0, 0.0, 1.0], base[vertical])
+    elif convention is UJointAxis.TANGENTIAL:
+        axes = np.cross([0.0, 0.0, 1.0], base)
+    else:
+        axes = base * np.array([1.0, 1.0, 0.0])
+    norms = np.linalg.norm(axes, axis=1)
+    bad = norms < 1e-9
+    if np.any(bad):
+        # A joint at the base centre has no tangent or radius direction: use x.
+        axes[bad] = [1.0, 0.0, 0.0]
+        norms[bad] = 1.0
+    return axes / norms[:, None]
+
+
+def _stack_bodies(groups: list[tuple[LegBodies, int]]) -> dict[str, np.ndarray]:
+    out: dict[str, list] = {}
+    for bodies, count in groups:
+        for name in ("cylinder_mass", "cylinder_com", "piston_mass", "piston_com",
+                     "cylinder_inertia", "piston_inertia"):
+            out.setdefault(name, []).extend([getattr(bodies, name)] * count)
+    return {k: np.array(v, dtype=float) for k, v in out.items()}
+
+
+def mechanism(params: RobotParams, pwcs: bool | None = None) -> Mechanism:
+    """The :class:`Mechanism` of ``params``; ``pwcs`` overrides ``params.pwcs.enabled``
+    (False removes the pneumatic legs: no mass, no force)."""
+    g = params.geometry
+    use_pwcs = params.pwcs.enabled if pwcs is None else bool(pwcs)
+    base = g.base_joints
+    plat = g.platform_joints
+    lo = np.full(6, g.min_length)
+    hi = np.full(6, g.max_length)
+    groups = [(params.legs, 6)]
+    if use_pwcs:
+        pw = params.pwcs
+        base = np.vstack([base, pw.base_joints])
+        plat = np.vstack([plat, pw.platform_joints])
+        if pw.stroke is not None and pw.dead_length is not None:
+            lo = np.append(lo, [pw.dead_length + pw.stroke] * 3)
+            hi = np.append(hi, [pw.dead_length + 2 * pw.stroke] * 3)
+        else:
+            lo = np.append(lo, [0.0] * 3)
+            hi = np.append(hi, [np.inf] * 3)
+        groups.append((pw.legs, 3))
+    return Mechanism(
+        base_joints=base.copy(),
+        platform_joints=plat.copy(),
+        ujoint_axes=ujoint_axes(base, plat, g.zh, g.ujoint_axis),
+        zh=g.zh,
+        min_length=lo,
+        max_length=hi,
+        load=params.moving_load,
+        gravity=params.gravity.copy(),
+        pneumatic_force=params.pwcs.force if use_pwcs else 0.0,
+        **_stack_bodies(groups),
+    )

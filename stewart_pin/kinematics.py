@@ -1,0 +1,606 @@
+"""Kinematics layer: poses, Jacobians, leg and universal-joint kinematics (method 2-4).
+
+Pure numpy. Everything is vectorized over N samples *and* L legs; there are no Python
+loops over samples. Internally vectors are kept component-first, ``(3, N, L)``, so that
+every operation works on contiguous ``(N, L)`` planes; the public arrays are ``(N, L, 3)``
+views of those buffers (moving the last axis to the front again is free).
+
+Conventions (SI, radians):
+
+- ``X = [x, y, z, phi, theta, psi]`` is the displacement of the moving frame M from home:
+  platform origin ``P = (x, y, zh + z)`` in the base frame B and
+  ``R = Rz(psi) Ry(theta) Rx(phi)``.
+- ``Omega = E(theta, psi) [phidot, thetadot, psidot]`` with
+  ``E = [[c_psi c_theta, -s_psi, 0], [s_psi c_theta, c_psi, 0], [-s_theta, 0, 1]]``,
+  ``Omegadot = E eulerddot + Edot eulerdot``.
+- Leg i: ``u_i`` base universal-joint centre (B), ``s'_i`` spherical-joint centre (M).
+  Eq. 1 ``l_i = P + R s'_i - u_i``; Eq. 2 ``n_i = l_i / |l_i|``.
+- Universal-joint frame of leg i: ``x_i`` the base-fixed axis (horizontal),
+  ``y_i = (n_i x x_i) / |n_i x x_i|`` (second U axis, normal to the leg),
+  ``z_i = x_i x y_i``. Then ``n = (n.x) x + (n.z) z`` with ``n.z = |n x x| > 0``; the joint
+  is singular when the leg becomes parallel to ``x_i`` (``n.z -> 0``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from .errors import KinematicsError
+from .geometry import Mechanism
+
+__all__ = [
+    "rotation_matrices",
+    "euler_rate_matrix",
+    "euler_rate_matrix_dot",
+    "PlatformMotion",
+    "platform_motion",
+    "leg_vectors",
+    "jacobian_v",
+    "jacobian_e",
+    "jacobian_x",
+    "LegKinematics",
+    "leg_kinematics",
+    "LegBodyMotion",
+    "leg_body_motion",
+    "check_stroke",
+    "jacobian_condition",
+    "check_conditioning",
+    "forward_kinematics",
+]
+
+
+# ----------------------------------------------------------------------------- helpers
+def _samples(a, name: str, width: int = 6) -> np.ndarray:
+    """``a`` as a float array (N, width); a single row (width,) becomes (1, width)."""
+    try:
+        arr = np.asarray(a, dtype=float)
+    except (TypeError, ValueError):
+        raise KinematicsError(f"{name}: must be numbers of shape (N, {width}), got {a!r}")
+    if arr.ndim == 1 and arr.shape[0] == width:
+        arr = arr[None, :]
+    if arr.ndim != 2 or arr.shape[1] != width:
+        raise KinematicsError(f"{name}: must have shape (N, {width}) or ({width},), got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        k = int(np.argwhere(~np.isfinite(arr))[0, 0])
+        raise KinematicsError(f"{name}: sample {k} is not finite: {arr[k].tolist()}")
+    return arr
+
+
+def _optional(a, like: np.ndarray, name: str) -> np.ndarray:
+    if a is None:
+        return np.zeros_like(like)
+    arr = _samples(a, name, like.shape[1])
+    if arr.shape != like.shape:
+        raise KinematicsError(f"{name}: must have shape {like.shape} like X, got {arr.shape}")
+    return arr
+
+
+def _where(k: int, times) -> str:
+    """'t=1.234 s' when times are given, else 'sample k'."""
+    if times is None:
+        return f"sample {k}"
+    return f"t={float(np.asarray(times, dtype=float).reshape(-1)[k]):.3f} s"
+
+
+def _check_times(times, n: int) -> None:
+    if times is not None and np.asarray(times).reshape(-1).shape[0] != n:
+        raise KinematicsError(f"times: must have {n} entries (one per sample), got {np.shape(times)}")
+
+
+def _cross(a: np.ndarray, b: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """Cross product of component-first vectors (3, ...), broadcasting the rest."""
+    shape = np.broadcast_shapes(a.shape, b.shape)
+    if out is None:
+        out = np.empty(shape)
+    np.multiply(a[1], b[2], out=out[0])
+    out[0] -= a[2] * b[1]
+    np.multiply(a[2], b[0], out=out[1])
+    out[1] -= a[0] * b[2]
+    np.multiply(a[0], b[1], out=out[2])
+    out[2] -= a[1] * b[0]
+    return out
+
+
+def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Dot product of component-first vectors (3, ...)."""
+    out = a[0] * b[0]
+    out += a[1] * b[1]
+    out += a[2] * b[2]
+    return out
+
+
+def _soa(a: np.ndarray) -> np.ndarray:
+    """(..., 3) -> (3, ...) view."""
+    return np.moveaxis(a, -1, 0)
+
+
+def _aos(a: np.ndarray) -> np.ndarray:
+    """(3, ...) -> (..., 3) view."""
+    return np.moveaxis(a, 0, -1)
+
+
+# ----------------------------------------------------------------------------- platform
+def rotation_matrices(angles) -> np.ndarray:
+    """``R = Rz(psi) Ry(theta) Rx(phi)`` (N, 3, 3) for ``angles = [phi, theta, psi]`` (N, 3)."""
+    a = _samples(angles, "angles", 3)
+    cf, ct, cp = np.cos(a).T
+    sf, st, sp = np.sin(a).T
+    R = np.empty((a.shape[0], 3, 3))
+    R[:, 0, 0] = cp * ct
+    R[:, 0, 1] = cp * st * sf - sp * cf
+    R[:, 0, 2] = cp * st * cf + sp * sf
+    R[:, 1, 0] = sp * ct
+    R[:, 1, 1] = sp * st * sf + cp * cf
+    R[:, 1, 2] = sp * st * cf - cp * sf
+    R[:, 2, 0] = -st
+    R[:, 2, 1] = ct * sf
+    R[:, 2, 2] = ct * cf
+    return R
+
+
+def euler_rate_matrix(angles) -> np.ndarray:
+    """``E`` (N, 3, 3): ``Omega = E [phidot, thetadot, psidot]`` (Omega in the base frame)."""
+    a = _samples(angles, "angles", 3)
+    ct, cp = np.cos(a[:, 1]), np.cos(a[:, 2])
+    st, sp = np.sin(a[:, 1]), np.sin(a[:, 2])
+    E = np.zeros((a.shape[0], 3, 3))
+    E[:, 0, 0] = cp * ct
+    E[:, 0, 1] = -sp
+    E[:, 1, 0] = sp * ct
+    E[:, 1, 1] = cp
+    E[:, 2, 0] = -st
+    E[:, 2, 2] = 1.0
+    return E
+
+
+def euler_rate_matrix_dot(angles, rates) -> np.ndarray:
+    """``dE/dt`` (N, 3, 3) at ``angles`` moving with Euler ``rates`` (N, 3)."""
+    a = _samples(angles, "angles", 3)
+    r = _samples(rates, "rates", 3)
+    if r.shape != a.shape:
+        raise KinematicsError(f"rates: must have shape {a.shape} like angles, got {r.shape}")
+    ct, cp = np.cos(a[:, 1]), np.cos(a[:, 2])
+    st, sp = np.sin(a[:, 1]), np.sin(a[:, 2])
+    td, pd = r[:, 1], r[:, 2]
+    Ed = np.zeros((a.shape[0], 3, 3))
+    Ed[:, 0, 0] = -sp * pd * ct - cp * st * td
+    Ed[:, 0, 1] = -cp * pd
+    Ed[:, 1, 0] = cp * pd * ct - sp * st * td
+    Ed[:, 1, 1] = -sp * pd
+    Ed[:, 2, 0] = -ct * td
+    return Ed
+
+
+class PlatformMotion(NamedTuple):
+    """Motion of the moving frame in B: P, Pdot, Pddot, Omega, Omegadot (N, 3), R (N, 3, 3)."""
+
+    P: np.ndarray
+    Pdot: np.ndarray
+    Pddot: np.ndarray
+    R: np.ndarray
+    Omega: np.ndarray
+    Omegadot: np.ndarray
+
+
+def _platform_motion(zh: float, X, Xd, Xdd) -> PlatformMotion:
+    P = X[:, :3].copy()
+    P[:, 2] += zh
+    ang, rate, acc = X[:, 3:], Xd[:, 3:], Xdd[:, 3:]
+    E = euler_rate_matrix(ang)
+    Ed = euler_rate_matrix_dot(ang, rate)
+    Omega = np.einsum("nij,nj->ni", E, rate)
+    Omegadot = np.einsum("nij,nj->ni", E, acc) + np.einsum("nij,nj->ni", Ed, rate)
+    return PlatformMotion(P, Xd[:, :3].copy(), Xdd[:, :3].copy(), rotation_matrices(ang),
+                          Omega, Omegadot)
+
+
+def platform_motion(mech: Mechanism, X, Xdot=None, Xddot=None) -> PlatformMotion:
+    """Position, velocity, acceleration, rotation, angular velocity and angular acceleration
+    of the moving frame in B for poses ``X`` (N, 6) with rates ``Xdot`` and ``Xddot``
+    (default zero). ``Omegadot = E eulerddot + Edot eulerdot``."""
+    X = _samples(X, "X")
+    return _platform_motion(mech.zh, X, _optional(Xdot, X, "Xdot"), _optional(Xddot, X, "Xddot"))
+
+
+def _arms(R: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """``R s'_i`` component-first (3, N, L) for R (N, 3, 3), s (L, 3)."""
+    return np.einsum("nkj,lj->knl", R, s, optimize=False)
+
+
+def _legs(mech: Mechanism, P: np.ndarray, R: np.ndarray):
+    """Component-first arms R s', leg vectors, lengths and directions (Eq. 1-2)."""
+    rs = _arms(R, mech.platform_joints)
+    lv = rs + (P.T[:, :, None] - mech.base_joints.T[:, None, :])
+    length = np.sqrt(_dot(lv, lv))
+    if np.any(length < 1e-12):
+        k, i = np.argwhere(length < 1e-12)[0]
+        raise KinematicsError(f"leg {i + 1} at sample {k} has zero length")
+    return rs, lv, length, lv / length
+
+
+def leg_vectors(mech: Mechanism, X):
+    """Eq. 1-2 for all legs: leg vectors ``l_i`` (N, L, 3), lengths (N, L), unit
+    directions ``n_i`` (N, L, 3), all in B."""
+    X = _samples(X, "X")
+    P = X[:, :3].copy()
+    P[:, 2] += mech.zh
+    _, lv, length, n = _legs(mech, P, rotation_matrices(X[:, 3:]))
+    return _aos(lv), length, _aos(n)
+
+
+def _jv(rs: np.ndarray, n: np.ndarray) -> np.ndarray:
+    N, L = n.shape[1:]
+    J = np.empty((N, L, 6))
+    J[..., :3] = _aos(n)
+    J[..., 3:] = _aos(_cross(rs, n))
+    return J
+
+
+def jacobian_v(mech: Mechanism, X) -> np.ndarray:
+    """Eq. 5: ``ldot = J_V [Pdot; Omega]``; row i of ``J_V`` (N, L, 6) is
+    ``[n_i^T, (R s'_i x n_i)^T]`` (Omega in B)."""
+    X = _samples(X, "X")
+    P = X[:, :3].copy()
+    P[:, 2] += mech.zh
+    rs, _, _, n = _legs(mech, P, rotation_matrices(X[:, 3:]))
+    return _jv(rs, n)
+
+
+def jacobian_e(X) -> np.ndarray:
+    """Eq. 6: ``J_E = diag(I3, E)`` (N, 6, 6) so that ``[Pdot; Omega] = J_E Xdot``."""
+    X = _samples(X, "X")
+    J = np.zeros((X.shape[0], 6, 6))
+    J[:, 0, 0] = J[:, 1, 1] = J[:, 2, 2] = 1.0
+    J[:, 3:, 3:] = euler_rate_matrix(X[:, 3:])
+    return J
+
+
+def jacobian_x(mech: Mechanism, X) -> np.ndarray:
+    """Eq. 7: ``J_X = J_V J_E`` (N, L, 6), ``ldot = J_X Xdot``."""
+    X = _samples(X, "X")
+    Jv = jacobian_v(mech, X)
+    Jx = Jv.copy()
+    Jx[..., 3:] = np.einsum("nlj,njk->nlk", Jv[..., 3:], euler_rate_matrix(X[:, 3:]))
+    return Jx
+
+
+# ----------------------------------------------------------------------------- legs
+@dataclass(frozen=True)
+class LegKinematics:
+    """Kinematics of the platform and of every leg, per sample and leg (method 2-4).
+
+    Shapes: ``(N, L, 3)`` vectors and ``(N, L)`` scalars, in the base frame B; the
+    platform fields are ``(N, 3)`` (``R`` is ``(N, 3, 3)``).
+
+    Derivation (leg i, index dropped). With ``q = P + R s'`` the spherical-joint centre,
+    ``l_vec = q - u = l n``:
+
+    - Velocity (Eq. 3): ``qdot = Pdot + Omega x R s' = ldot n + l ndot`` with
+      ``ndot = omega x n``, so ``ldot = qdot . n`` (Eq. 4-5) and
+      ``ndot = (qdot - ldot n) / l``.
+    - U joint (Eq. 9-11): the leg turns about ``x`` (base fixed) and ``y`` (second U
+      axis), never about ``z``: ``omega = wx x + wy y``. With ``n = a x + b z``
+      (``a = n.x``, ``b = n.z``) one has ``x x n = -b y`` and ``y x n = b x - a z``, so
+      ``omega x n = -wx b y + wy (b x - a z)``. Dotting ``l omega x n = qdot - ldot n``
+      with ``y`` and ``x``:
+      ``wx = -((qdot - ldot n) . y) / (l b)``, ``wy = ((qdot - ldot n) . x) / (l b)``.
+      ``y`` rotates with the U cross only (about ``x``): ``ydot = wx x x y = wx z``.
+    - Angular acceleration (Eq. 12): ``alpha = d/dt(wx x + wy y) = wxdot x + wydot y
+      + wx wy z``.
+    - Acceleration (Eq. 8): ``qddot = Pddot + Omegadot x R s' + Omega x (Omega x R s')
+      = lddot n + 2 ldot ndot + l (alpha x n) + l omega x ndot``. Dotting with ``n``
+      (``n . (omega x ndot) = -|ndot|^2``): ``lddot = qddot . n + l |ndot|^2``.
+    - Eq. 13-15, the lambda vector: ``alpha x n = -wxdot b y + wydot (b x - a z)
+      + wx wy a y`` (``z x n = a y``). Define
+
+          lambda = qddot - lddot n - 2 ldot ndot - l omega x ndot - l wx wy a y
+                 (= l (alpha x n) - l wx wy a y = l (-wxdot b y + wydot (b x - a z)))
+
+      then, exactly in the form of Eq. 10-11,
+      ``wxdot = -(lambda . y) / (l b)``, ``wydot = (lambda . x) / (l b)``.
+      ``nddot = (qddot - lddot n - 2 ldot ndot) / l = alpha x n + omega x ndot``.
+
+    Fields:
+        P, Pdot, Pddot, R, Omega, Omegadot: platform motion (:class:`PlatformMotion`).
+        arms: ``R s'_i``. joint_positions/velocities/accelerations: ``q, qdot, qddot``.
+        vectors: ``l_vec``; lengths ``l``; directions ``n``; speeds ``ldot``;
+        accelerations ``lddot``; ndot, nddot: derivatives of ``n``.
+        ujoint_x, ujoint_y, ujoint_z: the U-joint frame; n_dot_x ``a``, n_dot_z ``b``.
+        omega, alpha: leg angular velocity/acceleration; wx, wy, wxdot, wydot their
+        components; lam: the lambda vector above.
+    """
+
+    P: np.ndarray
+    Pdot: np.ndarray
+    Pddot: np.ndarray
+    R: np.ndarray
+    Omega: np.ndarray
+    Omegadot: np.ndarray
+    arms: np.ndarray
+    joint_positions: np.ndarray
+    joint_velocities: np.ndarray
+    joint_accelerations: np.ndarray
+    vectors: np.ndarray
+    lengths: np.ndarray
+    directions: np.ndarray
+    speeds: np.ndarray
+    accelerations: np.ndarray
+    ndot: np.ndarray
+    nddot: np.ndarray
+    ujoint_x: np.ndarray
+    ujoint_y: np.ndarray
+    ujoint_z: np.ndarray
+    n_dot_x: np.ndarray
+    n_dot_z: np.ndarray
+    omega: np.ndarray
+    alpha: np.ndarray
+    wx: np.ndarray
+    wy: np.ndarray
+    wxdot: np.ndarray
+    wydot: np.ndarray
+    lam: np.ndarray
+
+    @property
+    def n_samples(self) -> int:
+        return self.lengths.shape[0]
+
+    @property
+    def n_legs(self) -> int:
+        return self.lengths.shape[1]
+
+    @property
+    def platform(self) -> PlatformMotion:
+        return PlatformMotion(self.P, self.Pdot, self.Pddot, self.R, self.Omega, self.Omegadot)
+
+
+def leg_kinematics(
+    mech: Mechanism, X, Xdot=None, Xddot=None, *, times=None, singular_tol: float = 1e-6
+) -> LegKinematics:
+    """Platform and leg kinematics for poses ``X`` (N, 6) and their first and second time
+    derivatives (default zero), see :class:`LegKinematics` for the equations.
+
+    Raises :class:`KinematicsError` on bad shapes, non-finite input, a zero-length leg or a
+    universal-joint singularity ``n . z_i < singular_tol`` (the leg parallel to the
+    base-fixed axis ``x_i``), naming the leg (1-based) and the time (``times``, s) or
+    sample.
+    """
+    X = _samples(X, "X")
+    Xd = _optional(Xdot, X, "Xdot")
+    Xdd = _optional(Xddot, X, "Xddot")
+    _check_times(times, X.shape[0])
+    pm = _platform_motion(mech.zh, X, Xd, Xdd)
+    P, Pd, Pdd, R, Om, Omd = pm
+
+    rs, lv, l, n = _legs(mech, P, R)
+    q = lv + mech.base_joints.T[:, None, :]
+    Om_ = Om.T[:, :, None]
+    Omd_ = Omd.T[:, :, None]
+
+    # velocity (Eq. 3-5)
+    qd = _cross(Om_, rs)
+    qd += Pd.T[:, :, None]
+    ld = _dot(qd, n)
+    vperp = qd - ld * n
+    inv_l = 1.0 / l
+    nd = vperp * inv_l
+
+    # universal-joint frame
+    x = mech.ujoint_axes.T[:, None, :]  # (3, 1, L)
+    c = _cross(n, x)
+    b = np.sqrt(_dot(c, c))  # = n . z
+    if np.any(~(b >= singular_tol)):
+        k, i = np.argwhere(~(b >= singular_tol))[0]
+        raise KinematicsError(
+            f"leg {i + 1} at {_where(k, times)} is at a universal-joint singularity "
+            f"(leg nearly parallel to the base-fixed U axis: n.z = {b[k, i]:.3g} < {singular_tol:g})"
+        )
+    y = c / b
+    z = _cross(x, y)
+    a = _dot(n, x)
+    inv_lb = inv_l / b
+
+    # Eq. 9-11
+    wx = -_dot(qd, y) * inv_lb  # n . y = 0
+    wy = _dot(vperp, x) * inv_lb
+    om = wx * x + wy * y
+
+    # acceleration (Eq. 8)
+    qdd = _cross(Omd_, rs)
+    qdd += _cross(Om_, _cross(Om_, rs))
+    qdd += Pdd.T[:, :, None]
+    ldd = _dot(qdd, n) + l * _dot(nd, nd)
+    two_ld_nd = (2.0 * ld) * nd
+    ndd = (qdd - ldd * n - two_ld_nd) * inv_l
+
+    # Eq. 13-15: lambda and the U-joint angular accelerations
+    wxwy = wx * wy
+    lam = qdd - ldd * n
+    lam -= two_ld_nd
+    lam -= l * _cross(om, nd)
+    lam -= (l * wxwy * a) * y
+    wxd = -_dot(lam, y) * inv_lb
+    wyd = _dot(lam, x) * inv_lb
+    al = wxd * x + wyd * y + wxwy * z
+
+    xb = np.broadcast_to(x, n.shape)
+    return LegKinematics(
+        P=P, Pdot=Pd, Pddot=Pdd, R=R, Omega=Om, Omegadot=Omd,
+        arms=_aos(rs), joint_positions=_aos(q), joint_velocities=_aos(qd),
+        joint_accelerations=_aos(qdd), vectors=_aos(lv), lengths=l, directions=_aos(n),
+        speeds=ld, accelerations=ldd, ndot=_aos(nd), nddot=_aos(ndd),
+        ujoint_x=_aos(xb), ujoint_y=_aos(y), ujoint_z=_aos(z), n_dot_x=a, n_dot_z=b,
+        omega=_aos(om), alpha=_aos(al), wx=wx, wy=wy, wxdot=wxd, wydot=wyd, lam=_aos(lam),
+    )
+
+
+class LegBodyMotion(NamedTuple):
+    """Centres of mass of the leg bodies (N, L, 3) in B: position, velocity, acceleration.
+
+    Cylinder: ``r_c = u + c_c n``, ``v_c = c_c ndot``, ``a_c = c_c nddot``.
+    Piston: ``r_p = u + (l - c_p) n``, ``v_p = ldot n + (l - c_p) ndot``,
+    ``a_p = lddot n + 2 ldot ndot + (l - c_p) nddot``.
+    """
+
+    cylinder_position: np.ndarray
+    cylinder_velocity: np.ndarray
+    cylinder_acceleration: np.ndarray
+    piston_position: np.ndarray
+    piston_velocity: np.ndarray
+    piston_acceleration: np.ndarray
+
+
+def leg_body_motion(mech: Mechanism, kin: LegKinematics) -> LegBodyMotion:
+    """Positions, velocities and accelerations of the cylinder and piston centres of mass
+    (see :class:`LegBodyMotion`)."""
+    n, nd, ndd = (_soa(kin.directions), _soa(kin.ndot), _soa(kin.nddot))
+    l, ld, ldd = kin.lengths, kin.speeds, kin.accelerations
+    cc = mech.cylinder_com
+    dp = l - mech.piston_com
+    u = mech.base_joints.T[:, None, :]
+    return LegBodyMotion(
+        _aos(u + cc * n), _aos(cc * nd), _aos(cc * ndd),
+        _aos(u + dp * n), _aos(ld * n + dp * nd), _aos(ldd * n + 2.0 * ld * nd + dp * ndd),
+    )
+
+
+# ----------------------------------------------------------------------------- checks
+def check_stroke(mech: Mechanism, lengths, times=None, allow: bool = False,
+                 tol: float = 1e-9) -> np.ndarray:
+    """Leg lengths (N, L) against ``[mech.min_length, mech.max_length]`` (+- ``tol`` m).
+
+    Returns the violation mask (N, L). Unless ``allow``, raises :class:`KinematicsError`
+    naming the first violation in time (lowest leg number at that time), e.g.
+    ``leg 3 at t=1.234 s is 2.901 m long, outside the stroke [1.950, 2.850] m``.
+    """
+    lengths = np.asarray(lengths, dtype=float)
+    if lengths.ndim == 1:
+        lengths = lengths[None, :]
+    L = mech.n_legs
+    if lengths.ndim != 2 or lengths.shape[1] != L:
+        raise KinematicsError(f"lengths: must have shape (N, {L}), got {lengths.shape}")
+    _check_times(times, lengths.shape[0])
+    lo, hi = mech.min_length, mech.max_length
+    bad = ~((lengths >= lo - tol) & (lengths <= hi + tol))  # NaN is a violation
+    if not allow and np.any(bad):
+        k, i = np.argwhere(bad)[0]
+        raise KinematicsError(
+            f"leg {i + 1} at {_where(k, times)} is {lengths[k, i]:.3f} m long, outside the "
+            f"stroke [{lo[i]:.3f}, {hi[i]:.3f}] m"
+        )
+    return bad
+
+
+def jacobian_condition(J) -> np.ndarray:
+    """2-norm condition numbers (N,) of the Jacobians ``J`` (N, L, 6) (inf when singular)."""
+    J = np.asarray(J, dtype=float)
+    if J.ndim == 2:
+        J = J[None]
+    if J.ndim != 3:
+        raise KinematicsError(f"J: must have shape (N, L, 6), got {J.shape}")
+    s = np.linalg.svd(J, compute_uv=False)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cond = s[:, 0] / s[:, -1]
+    return np.where(np.isfinite(cond), cond, np.inf)
+
+
+def check_conditioning(cond, times=None, limit: float = 1e6) -> None:
+    """Raise :class:`KinematicsError` at the first sample whose condition number exceeds
+    ``limit`` (or is not finite), naming the time/sample and the value."""
+    cond = np.asarray(cond, dtype=float).reshape(-1)
+    _check_times(times, cond.shape[0])
+    bad = ~(cond <= limit)
+    if np.any(bad):
+        k = int(np.argmax(bad))
+        raise KinematicsError(
+            f"Jacobian ill-conditioned at {_where(k, times)}: condition number "
+            f"{cond[k]:.3g} exceeds the limit {limit:.3g} (near a singular pose)"
+        )
+
+
+# ----------------------------------------------------------------------------- FK
+def forward_kinematics(mech: Mechanism, lengths, X0=None, tol: float = 1e-12,
+                       max_iter: int = 50) -> np.ndarray:
+    """Pose ``X`` from the lengths of the electric legs 1-6, ``(6,)`` or ``(N, 6)``.
+
+    Newton-Raphson on ``l(X) - lengths`` with ``J_X`` restricted to legs 1-6 (Eq. 7),
+    vectorized over samples, from ``X0`` (default home, ``(6,)`` or ``(N, 6)``), with
+    step halving when the residual grows. Converged when ``max |l(X) - lengths| <= tol``
+    (m). Returns ``(6,)`` for ``(6,)`` input, else ``(N, 6)``.
+
+    Raises :class:`KinematicsError` for non-finite or non-positive lengths, bad shapes, a
+    singular Jacobian, or no convergence within ``max_iter`` (naming the sample and its
+    residual).
+    """
+    arr = np.asarray(lengths, dtype=float)
+    single = arr.ndim == 1
+    if arr.ndim not in (1, 2) or arr.shape[-1] != 6:
+        raise KinematicsError(f"lengths: must have shape (6,) or (N, 6), got {arr.shape}")
+    arr = arr.reshape(-1, 6)
+    bad = ~np.isfinite(arr) | (arr <= 0)
+    if np.any(bad):
+        k, i = np.argwhere(bad)[0]
+        raise KinematicsError(f"lengths: leg {i + 1} of sample {k} must be finite and > 0, got {arr[k, i]!r}")
+    N = arr.shape[0]
+    X = np.zeros((N, 6)) if X0 is None else np.array(
+        np.broadcast_to(_samples(X0, "X0"), (N, 6)))
+    sub = _Sub(mech)
+
+    def residual(Xs):
+        P = Xs[:, :3].copy()
+        P[:, 2] += mech.zh
+        R = rotation_matrices(Xs[:, 3:])
+        rs, _, l, n = _legs(sub, P, R)
+        return l, rs, n
+
+    target = arr
+    l, rs, n = residual(X)
+    r = l - target
+    err = np.abs(r).max(axis=1)
+    for _ in range(max_iter):
+        todo = err > tol
+        if not np.any(todo):
+            break
+        idx = np.flatnonzero(todo)
+        J = _jv(rs[:, idx], n[:, idx])
+        J[..., 3:] = np.einsum("nlj,njk->nlk", J[..., 3:], euler_rate_matrix(X[idx, 3:]))
+        try:
+            dX = np.linalg.solve(J, -r[idx][..., None])[..., 0]
+        except np.linalg.LinAlgError:
+            k = int(idx[0])
+            raise KinematicsError(
+                f"forward kinematics: singular Jacobian near sample {k} (residual {err[k]:.3g} m)"
+            ) from None
+        step = np.ones(idx.size)
+        for _halving in range(12):
+            Xt = X[idx] + step[:, None] * dX
+            lt, rst, nt = residual(Xt)
+            rt = lt - target[idx]
+            et = np.abs(rt).max(axis=1)
+            worse = ~(et < err[idx]) & (et > tol)
+            if not np.any(worse) or _halving == 11:
+                break
+            step[worse] *= 0.5
+        X[idx] = Xt
+        err[idx] = et
+        r[idx] = rt
+        rs[:, idx] = rst
+        n[:, idx] = nt
+    if np.any(~(err <= tol)):
+        k = int(np.argmax(~(err <= tol)))
+        raise KinematicsError(
+            f"forward kinematics did not converge for sample {k} after {max_iter} "
+            f"iterations: residual {err[k]:.3g} m > tol {tol:.3g} m (lengths "
+            f"{np.round(arr[k], 4).tolist()} m may be unreachable)"
+        )
+    return X[0] if single else X
+
+
+class _Sub:
+    """The electric legs of a mechanism (what :func:`_legs` reads)."""
+
+    def __init__(self, mech: Mechanism):
+        self.platform_joints = mech.platform_joints[:6]
+        self.base_joints = mech.base_joints[:6]

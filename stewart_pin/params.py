@@ -1,0 +1,539 @@
+"""Robot description: frozen, validated parameter records read from TOML or a dict.
+
+This is the lowest layer. Everything is SI (m, kg, kg m^2, N, s, rad). In the file,
+keys ending in ``_deg`` hold degrees and are converted here. The file format is
+documented key by key in ``docs/config.md``; this module is its single implementation.
+
+Frames: B is the base frame (z up, origin at the centre of the base-joint plane); M is
+the moving frame (origin at the centre of the spherical-joint plane, at ``(0, 0, zh)``
+in B at home, axes parallel to B at home).
+"""
+
+from __future__ import annotations
+
+import copy
+import enum
+import math
+import sys
+from dataclasses import dataclass, field, replace
+from importlib import resources
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+
+from .errors import ConfigError
+from .joints import electric_base_joints, electric_platform_joints, pneumatic_joints
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+__all__ = [
+    "UJointAxis",
+    "RigidBody",
+    "LegBodies",
+    "Geometry",
+    "Pwcs",
+    "DofLimits",
+    "Workspace",
+    "RobotParams",
+    "DOF_NAMES",
+    "load_params",
+    "default_config_path",
+    "params_to_dict",
+]
+
+DOF_NAMES = ("surge", "sway", "heave", "roll", "pitch", "yaw")
+_ANGULAR = {"roll", "pitch", "yaw"}
+_MIN_JOINT_SEPARATION = 1e-6  # m; closer joints are "coincident"
+
+
+class UJointAxis(str, enum.Enum):
+    """Orientation of the universal joint's base-fixed axis x_i (always horizontal).
+
+    - ``perpendicular``: normal to the leg at home (both U angles are zero at home).
+    - ``tangential``: tangent to the circle through the base joints, counter-clockwise.
+    - ``radial``: along the horizontal line from the base centre to the joint.
+    """
+
+    PERPENDICULAR = "perpendicular"
+    TANGENTIAL = "tangential"
+    RADIAL = "radial"
+
+
+@dataclass(frozen=True)
+class RigidBody:
+    """A rigid body: mass (kg), centre of mass (m, moving frame M) and inertia tensor
+    (kg m^2, 3x3, about the centre of mass, M axes)."""
+
+    mass: float
+    com: np.ndarray
+    inertia: np.ndarray
+
+
+@dataclass(frozen=True)
+class LegBodies:
+    """Mass properties of one kind of UPS leg (cylinder + piston).
+
+    ``cylinder_com``: distance (m) of the cylinder's centre of mass from the universal-
+    joint centre along the leg. ``piston_com``: distance (m) of the piston's centre of mass
+    from the spherical-joint centre along the leg towards the base. Inertias are principal,
+    about each body's centre of mass, ``[Ixx, Iyy, Izz]`` in the leg body frame: z along the
+    leg (base to platform), y along the universal joint's second axis, x = y cross z.
+    """
+
+    cylinder_mass: float
+    cylinder_com: float
+    cylinder_inertia: np.ndarray
+    piston_mass: float
+    piston_com: float
+    piston_inertia: np.ndarray
+
+
+@dataclass(frozen=True)
+class Geometry:
+    """Electric legs: joint coordinates (always filled) and the circle parameters they
+    came from (``None`` when explicit coordinates were given).
+
+    ``base_joints`` (6, 3) in B, ``platform_joints`` (6, 3) in M; leg i joins base joint i
+    to platform joint i. ``zh``: height of M's origin above B's origin at home (m).
+    Leg length limits: ``[dead_length + stroke, dead_length + 2 stroke]``.
+    """
+
+    base_joints: np.ndarray
+    platform_joints: np.ndarray
+    zh: float
+    stroke: float
+    dead_length: float
+    ujoint_axis: UJointAxis
+    rb: float | None = None
+    db: float | None = None
+    rp: float | None = None
+    dp: float | None = None
+
+    @property
+    def min_length(self) -> float:
+        return self.dead_length + self.stroke
+
+    @property
+    def max_length(self) -> float:
+        return self.dead_length + 2.0 * self.stroke
+
+
+@dataclass(frozen=True)
+class Pwcs:
+    """Pneumatic weight-compensation system: three passive UPS legs of constant force.
+
+    ``force`` (N, positive = pushing the platform away from the base). Joint angles
+    ``alpha`` (base, from the base y axis) and ``beta`` (platform, from the platform y'
+    axis), counter-clockwise about z, rad; ``theta`` rotates both layouts about z.
+    ``base_joints``/``platform_joints`` (3, 3) are always filled.
+    """
+
+    enabled: bool
+    force: float
+    base_joints: np.ndarray
+    platform_joints: np.ndarray
+    legs: LegBodies
+    rb: float | None = None
+    rp: float | None = None
+    alpha: np.ndarray | None = None
+    beta: np.ndarray | None = None
+    theta: float = 0.0
+    stroke: float | None = None
+    dead_length: float | None = None
+
+
+@dataclass(frozen=True)
+class DofLimits:
+    """One row of the workspace table: range (+-), max velocity, max acceleration (SI)."""
+
+    range: float
+    max_velocity: float
+    max_acceleration: float
+
+
+@dataclass(frozen=True)
+class Workspace:
+    """The workspace table (method section 6) and the motion reference point ``mrp``
+    (m, moving frame) about which the standard rotations turn."""
+
+    surge: DofLimits
+    sway: DofLimits
+    heave: DofLimits
+    roll: DofLimits
+    pitch: DofLimits
+    yaw: DofLimits
+    mrp: np.ndarray = field(default_factory=lambda: np.zeros(3))
+
+    def limits(self, dof: str) -> DofLimits:
+        return getattr(self, dof)
+
+
+@dataclass(frozen=True)
+class RobotParams:
+    """A complete, validated robot description."""
+
+    name: str
+    gravity: np.ndarray
+    geometry: Geometry
+    legs: LegBodies
+    payload: RigidBody
+    platform: RigidBody
+    pwcs: Pwcs
+    workspace: Workspace
+    raw: Mapping[str, Any] = field(repr=False, compare=False, default_factory=dict)
+
+    @property
+    def moving_load(self) -> RigidBody:
+        """Platform structure + payload as one body (mass, com and inertia in M)."""
+        return combine_bodies(self.platform, self.payload)
+
+    def with_pwcs(self, **changes: Any) -> "RobotParams":
+        """A copy with PWCS fields changed (``rb``, ``rp``, ``force``, ``theta_deg``,
+        ``enabled``, ...), re-validated from the raw description."""
+        raw = copy.deepcopy(dict(self.raw))
+        pw = raw.setdefault("pwcs", {})
+        for key, value in changes.items():
+            if key in ("rb", "rp"):
+                pw.pop("base_joints", None)
+                pw.pop("platform_joints", None)
+            pw[key] = value
+        return params_from_dict(raw)
+
+
+def combine_bodies(a: RigidBody, b: RigidBody) -> RigidBody:
+    """Sum of two rigid bodies (parallel-axis theorem), about the combined centre of mass."""
+    m = a.mass + b.mass
+    com = (a.mass * a.com + b.mass * b.com) / m
+    inertia = np.zeros((3, 3))
+    for body in (a, b):
+        d = body.com - com
+        inertia += body.inertia + body.mass * (d @ d * np.eye(3) - np.outer(d, d))
+    return RigidBody(m, com, inertia)
+
+
+# ----------------------------------------------------------------------------- readers
+class _Section:
+    """Reads one table of the description, tracking used keys to reject unknown ones."""
+
+    def __init__(self, data: Any, path: str):
+        if not isinstance(data, Mapping):
+            raise ConfigError(f"{path}: must be a table, got {type(data).__name__}")
+        self.data = data
+        self.path = path
+        self.used: set[str] = set()
+        self.optional: set[str] = set()
+
+    def allow(self, *keys: str) -> None:
+        """Declare optional keys that are valid here even when not read (for messages)."""
+        self.optional.update(keys)
+
+    def name(self, key: str) -> str:
+        return f"{self.path}.{key}" if self.path else key
+
+    def has(self, key: str) -> bool:
+        return key in self.data
+
+    def raw(self, key: str, default: Any = ..., required: bool = True) -> Any:
+        self.used.add(key)
+        if key in self.data:
+            return self.data[key]
+        if default is not ... or not required:
+            return None if default is ... else default
+        raise ConfigError(f"{self.name(key)}: missing required key")
+
+    def number(self, key: str, *, positive=False, nonneg=False, default: Any = ...) -> float:
+        value = self.raw(key, default)
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(f"{self.name(key)}: must be a number, got {value!r}")
+        value = float(value)
+        if not math.isfinite(value):
+            raise ConfigError(f"{self.name(key)}: must be finite, got {value!r}")
+        if positive and value <= 0:
+            raise ConfigError(f"{self.name(key)}: must be > 0, got {value:g}")
+        if nonneg and value < 0:
+            raise ConfigError(f"{self.name(key)}: must be >= 0, got {value:g}")
+        return value
+
+    def array(self, key: str, shape: tuple[int, ...], default: Any = ...) -> np.ndarray:
+        value = self.raw(key, default)
+        return _as_array(value, shape, self.name(key))
+
+    def boolean(self, key: str, default: Any = ...) -> bool:
+        value = self.raw(key, default)
+        if not isinstance(value, bool):
+            raise ConfigError(f"{self.name(key)}: must be true or false, got {value!r}")
+        return value
+
+    def table(self, key: str) -> "_Section":
+        self.used.add(key)
+        if key not in self.data:
+            raise ConfigError(f"{self.name(key)}: missing required table")
+        return _Section(self.data[key], self.name(key))
+
+    def finish(self) -> None:
+        allowed = self.used | self.optional
+        unknown = sorted(set(self.data) - allowed)
+        if unknown:
+            where = self.path or "top level"
+            raise ConfigError(
+                f"{self.name(unknown[0])}: unknown key in {where}; allowed: "
+                + ", ".join(sorted(allowed))
+            )
+
+
+def _as_array(value: Any, shape: tuple[int, ...], name: str) -> np.ndarray:
+    try:
+        arr = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ConfigError(f"{name}: must be numbers of shape {list(shape)}, got {value!r}")
+    if arr.shape != shape:
+        raise ConfigError(f"{name}: must have shape {list(shape)}, got {list(arr.shape)}")
+    if any(isinstance(v, bool) for v in np.ravel(np.array(value, dtype=object))):
+        raise ConfigError(f"{name}: must be numbers (not true/false), got {value!r}")
+    if not np.all(np.isfinite(arr)):
+        raise ConfigError(f"{name}: must be finite, got {value!r}")
+    return arr
+
+
+def _inertia(sec: _Section, key: str) -> np.ndarray:
+    """A principal [I1, I2, I3] or full 3x3 inertia; checks sign and triangle inequality."""
+    value = sec.raw(key)
+    shape = np.shape(np.array(value, dtype=object))
+    if shape == (3, 3):
+        mat = _as_array(value, (3, 3), sec.name(key))
+        if not np.allclose(mat, mat.T, atol=1e-12 * max(1.0, np.abs(mat).max())):
+            i, j = np.unravel_index(np.argmax(np.abs(mat - mat.T)), mat.shape)
+            raise ConfigError(
+                f"{sec.name(key)}: a 3x3 inertia must be symmetric, got "
+                f"[{i}][{j}] = {mat[i, j]:g} but [{j}][{i}] = {mat[j, i]:g}"
+            )
+        principal = np.linalg.eigvalsh(mat)
+    else:
+        principal = _as_array(value, (3,), sec.name(key))
+        mat = np.diag(principal)
+    _check_principal(principal, sec.name(key))
+    return mat
+
+
+def _check_principal(p: np.ndarray, name: str) -> None:
+    tol = 1e-9 * max(1.0, float(np.max(np.abs(p))))
+    if np.any(p < -tol):
+        raise ConfigError(f"{name}: principal moments must be >= 0, got {np.round(p, 6).tolist()}")
+    for i in range(3):
+        j, k = (i + 1) % 3, (i + 2) % 3
+        if p[j] + p[k] < p[i] - tol:
+            raise ConfigError(
+                f"{name}: violates the triangle inequality (I{j+1} + I{k+1} >= I{i+1}), "
+                f"got {np.round(p, 6).tolist()}"
+            )
+
+
+def _leg_bodies(sec: _Section) -> LegBodies:
+    out = {}
+    for part in ("cylinder", "piston"):
+        out[f"{part}_mass"] = sec.number(f"{part}_mass", nonneg=True)
+        out[f"{part}_com"] = sec.number(f"{part}_com", nonneg=True)
+        inertia = sec.array(f"{part}_inertia", (3,))
+        _check_principal(inertia, sec.name(f"{part}_inertia"))
+        out[f"{part}_inertia"] = inertia
+    sec.finish()
+    return LegBodies(**out)
+
+
+def _rigid_body(sec: _Section, positive_mass: bool) -> RigidBody:
+    mass = sec.number("mass", positive=positive_mass, nonneg=True)
+    body = RigidBody(mass, sec.array("com", (3,)), _inertia(sec, "inertia"))
+    sec.finish()
+    return body
+
+
+def _geometry(sec: _Section) -> Geometry:
+    zh = sec.number("zh", positive=True)
+    stroke = sec.number("stroke", positive=True)
+    dead = sec.number("dead_length", positive=True)
+    axis_name = sec.raw("ujoint_axis", "perpendicular")
+    try:
+        axis = UJointAxis(axis_name)
+    except ValueError:
+        raise ConfigError(
+            f"{sec.name('ujoint_axis')}: must be one of "
+            f"{', '.join(a.value for a in UJointAxis)}, got {axis_name!r}"
+        )
+    sec.allow("rb", "db", "rp", "dp", "base_joints", "platform_joints")
+    explicit = sec.has("base_joints") or sec.has("platform_joints")
+    circle = [k for k in ("rb", "db", "rp", "dp") if sec.has(k)]
+    if explicit and circle:
+        raise ConfigError(
+            f"{sec.name(circle[0])}: give either rb, db, rp, dp or explicit "
+            "base_joints and platform_joints, not both"
+        )
+    if explicit:
+        base = sec.array("base_joints", (6, 3))
+        plat = sec.array("platform_joints", (6, 3))
+        radii: dict[str, float | None] = dict(rb=None, db=None, rp=None, dp=None)
+    else:
+        radii = {k: sec.number(k, positive=True) for k in ("rb", "db", "rp", "dp")}
+        for r, d in (("rb", "db"), ("rp", "dp")):
+            if radii[d] >= 2.0 * radii[r]:
+                raise ConfigError(
+                    f"{sec.name(d)}: must be < 2 * {r} = {2 * radii[r]:g} m "
+                    f"(pair chord on a circle), got {radii[d]:g} m"
+                )
+        base = electric_base_joints(radii["rb"], radii["db"])
+        plat = electric_platform_joints(radii["rp"], radii["dp"])
+    sec.finish()
+    return Geometry(base, plat, zh, stroke, dead, axis, **radii)
+
+
+def _pwcs(sec: _Section) -> Pwcs:
+    enabled = sec.boolean("enabled", True)
+    force = sec.number("force", nonneg=True)
+    theta = math.radians(sec.number("theta_deg", default=0.0))
+    sec.allow("rb", "rp", "alpha_deg", "beta_deg", "base_joints", "platform_joints",
+              "stroke", "dead_length")
+    explicit = sec.has("base_joints") or sec.has("platform_joints")
+    circle = [k for k in ("rb", "rp", "alpha_deg", "beta_deg") if sec.has(k)]
+    if explicit and circle:
+        raise ConfigError(
+            f"{sec.name(circle[0])}: give either rb, rp, alpha_deg, beta_deg or explicit "
+            "base_joints and platform_joints, not both"
+        )
+    kw: dict[str, Any] = {}
+    if explicit:
+        # theta_deg rotates explicit coordinates about z too (same as the circle layout).
+        c, s = math.cos(theta), math.sin(theta)
+        rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        base = sec.array("base_joints", (3, 3)) @ rz.T
+        plat = sec.array("platform_joints", (3, 3)) @ rz.T
+    else:
+        kw["rb"] = sec.number("rb", positive=True)
+        kw["rp"] = sec.number("rp", positive=True)
+        kw["alpha"] = np.radians(sec.array("alpha_deg", (3,), default=[0.0, 120.0, 240.0]))
+        kw["beta"] = np.radians(sec.array("beta_deg", (3,), default=[0.0, 120.0, 240.0]))
+        base = pneumatic_joints(kw["rb"], kw["alpha"], theta)
+        plat = pneumatic_joints(kw["rp"], kw["beta"], theta)
+    given = [k for k in ("stroke", "dead_length") if sec.has(k)]
+    if len(given) == 1:
+        missing = "dead_length" if given[0] == "stroke" else "stroke"
+        raise ConfigError(
+            f"{sec.name(missing)}: missing; give both pwcs.stroke and pwcs.dead_length "
+            "(pneumatic length limits) or neither"
+        )
+    for key in given:
+        kw[key] = sec.number(key, positive=True)
+    legs = _leg_bodies(sec.table("legs"))
+    sec.finish()
+    return Pwcs(enabled, force, base, plat, legs, theta=theta, **kw)
+
+
+def _workspace(sec: _Section) -> Workspace:
+    rows = {}
+    for dof in DOF_NAMES:
+        row = sec.table(dof)
+        suffix = "_deg" if dof in _ANGULAR else ""
+        scale = math.pi / 180.0 if dof in _ANGULAR else 1.0
+        vals = [
+            row.number(k + suffix, positive=True) * scale
+            for k in ("range", "max_velocity", "max_acceleration")
+        ]
+        row.finish()
+        rows[dof] = DofLimits(*vals)
+    mrp = sec.array("mrp", (3,), default=[0.0, 0.0, 0.0])
+    sec.finish()
+    return Workspace(mrp=mrp, **rows)
+
+
+def params_from_dict(data: Mapping[str, Any]) -> RobotParams:
+    """Validate a description given as nested dicts (the parsed TOML) into RobotParams.
+
+    Raises :class:`ConfigError` naming the first offending field.
+    """
+    top = _Section(data, "")
+    name = top.raw("name")
+    if not isinstance(name, str) or not name.strip():
+        raise ConfigError(f"name: must be a non-empty string, got {name!r}")
+    gravity = top.array("gravity", (3,), default=[0.0, 0.0, -9.81])
+    geometry = _geometry(top.table("geometry"))
+    legs = _leg_bodies(top.table("legs"))
+    payload = _rigid_body(top.table("payload"), positive_mass=True)
+    platform = _rigid_body(top.table("platform"), positive_mass=False)
+    pwcs = _pwcs(top.table("pwcs"))
+    workspace = _workspace(top.table("workspace"))
+    top.finish()
+    params = RobotParams(
+        name, gravity, geometry, legs, payload, platform, pwcs, workspace,
+        raw=copy.deepcopy(dict(data)),
+    )
+    _check_assembly(params)
+    return params
+
+
+def _check_assembly(p: RobotParams) -> None:
+    """Checks that need the whole description: coincident joints, home leg lengths."""
+    g = p.geometry
+    base = np.vstack([g.base_joints, p.pwcs.base_joints])
+    plat = np.vstack([g.platform_joints, p.pwcs.platform_joints])
+    for pts, what in ((base, "base_joints"), (plat, "platform_joints")):
+        d = np.linalg.norm(pts[:, None, :] - pts[None, :, :], axis=-1)
+        i, j = np.triu_indices(9, 1)
+        close = d[i, j] < _MIN_JOINT_SEPARATION
+        if np.any(close):
+            a, b = i[close][0], j[close][0]
+            sec = lambda k: "geometry" if k < 6 else "pwcs"  # noqa: E731
+            raise ConfigError(
+                f"{sec(b)}.{what}: joints of leg {a + 1} and leg {b + 1} coincide "
+                f"(distance {d[a, b]:.3g} m, must be >= {_MIN_JOINT_SEPARATION:g} m)"
+            )
+    home = np.array([0.0, 0.0, g.zh])
+    lengths = np.linalg.norm(home + g.platform_joints - g.base_joints, axis=1)
+    for i, length in enumerate(lengths):
+        if not (g.min_length - 1e-12 <= length <= g.max_length + 1e-12):
+            raise ConfigError(
+                f"geometry: leg {i + 1} is {length:.4f} m long at home, outside "
+                f"[dead_length + stroke, dead_length + 2 stroke] = "
+                f"[{g.min_length:.4f}, {g.max_length:.4f}] m"
+            )
+    pw_lengths = np.linalg.norm(home + p.pwcs.platform_joints - p.pwcs.base_joints, axis=1)
+    for i, length in enumerate(pw_lengths):
+        if length < 1e-3:
+            raise ConfigError(f"pwcs: leg {i + 7} has zero length at home ({length:.3g} m)")
+
+
+def default_config_path() -> Path:
+    """Path of the built-in default robot ``fum``."""
+    return Path(str(resources.files("stewart_pin") / "robots" / "fum.toml"))
+
+
+def load_params(config: str | Path | Mapping[str, Any] | RobotParams | None = None) -> RobotParams:
+    """Read and validate a robot description.
+
+    ``config``: ``None`` (the built-in ``fum``), a built-in robot name, a TOML path, a
+    dict with the same structure, or an already validated :class:`RobotParams`.
+    """
+    if isinstance(config, RobotParams):
+        return config
+    if isinstance(config, Mapping):
+        return params_from_dict(config)
+    if config is None:
+        path = default_config_path()
+    else:
+        path = Path(config)
+        builtin = default_config_path().parent / f"{config}.toml"
+        if not path.exists() and builtin.exists():
+            path = builtin
+    if not path.exists():
+        raise ConfigError(f"config: file not found: {path}")
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"config: {path} is not valid TOML: {exc}") from None
+    return params_from_dict(data)
+
+
+def params_to_dict(params: RobotParams) -> dict[str, Any]:
+    """The raw description of ``params`` (what :func:`params_from_dict` accepts)."""
+    return copy.deepcopy(dict(params.raw))

@@ -1,0 +1,236 @@
+"""Inverse dynamics B: Pinocchio's RNEA on the tree, split by the loop closures.
+
+The tree from :mod:`stewart_pin.model` with the assembled motion from
+:mod:`stewart_pin.assembly` gives, by ``pin.rnea``, the joint forces ``tau`` (nv) that
+would produce the motion on the OPEN tree. On the closed machine they are supplied by
+the actuators, the pneumatic legs and the closure forces:
+
+    tau = S_act^T f + S_pas^T Fp + J_c^T lambda                                   (B1)
+
+with f the six electric actuator forces (N, + extends the leg), Fp the pneumatic force,
+J_c (3L x nv) the point-closure Jacobian and lambda the closure forces. This module
+solves (B1) in two ways:
+
+- :func:`closure_forces_loop`: per sample, the closure Jacobian from Pinocchio's
+  ``PointAnchorConstraintModel.jacobian`` and a dense solve of the square system
+  ``[S_act^T  J_c^T] [f; lambda] = tau - S_pas^T Fp`` (6 + 27 = 33 = nv unknowns). The
+  plain reference.
+- :func:`closure_forces_batched`: the same system solved by its structure, vectorized
+  over samples: the three rows of leg i give ``J_leg,i^T lambda_i = tau_leg,i - e3 f_i``
+  (J_leg,i = d tip / d(q1, q2, q3), 3x3), the six platform rows give
+  ``tau_plat = - sum_i J_plat,i^T lambda_i`` (J_plat,i = d s_i / d v_platform, 3x6),
+  which leaves a 6x6 system for f. RNEA itself is batched in C++ (``rneaInParallel``).
+
+Here lambda_i is the force the platform exerts on leg i's tip (world frame); the force
+the leg exerts on the platform at its spherical joint is ``-lambda_i``.
+
+Nothing here uses :mod:`stewart_pin.kinematics` or :mod:`stewart_pin.analytic`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from .assembly import TreeLegs, tree_legs, tree_motion
+from .model import StewartRobot
+
+__all__ = ["RneaDynamics", "batched_rnea", "closure_forces_batched", "closure_forces_loop",
+           "inverse_dynamics", "energies"]
+
+
+@dataclass(frozen=True)
+class RneaDynamics:
+    """Result of the Pinocchio route (N samples, L legs).
+
+    actuator_forces (N, 6) N; leg_forces (N, L) N (pneumatic = Fp);
+    spherical_reactions (N, L, 3): force exerted by each leg on the platform at its
+    spherical joint, world frame (N); q, v, a: the tree motion; tau: RNEA (N, nv).
+    """
+
+    actuator_forces: np.ndarray
+    leg_forces: np.ndarray
+    spherical_reactions: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    tau: np.ndarray
+
+
+def batched_rnea(robot: StewartRobot, q: np.ndarray, v: np.ndarray, a: np.ndarray,
+                 num_threads: int = 1) -> np.ndarray:
+    """``pin.rnea`` for every sample (rows), batched in C++; returns (N, nv)."""
+    pool = _pool(robot, num_threads)
+    tau = np.empty((robot.model.nv, len(q)), order="F")
+    pin.rneaInParallel(num_threads, pool, np.asfortranarray(q.T), np.asfortranarray(v.T),
+                       np.asfortranarray(a.T), tau)
+    return tau.T
+
+
+_POOLS: dict[int, tuple] = {}
+
+
+def _pool(robot: StewartRobot, size: int):
+    key = id(robot.model)
+    entry = _POOLS.get(key)
+    if entry is None or entry[0] is not robot.model or entry[2] < size:
+        _POOLS[key] = entry = (robot.model, pin.ModelPool(robot.model, size), size)
+    return entry[1]
+
+
+def _platform_point_jacobians(robot: StewartRobot, legs: TreeLegs, q: np.ndarray, X: np.ndarray) -> np.ndarray:
+    """d s_i / d v_platform (N, L, 3, 6), world frame, for the platform joint's own
+    velocity coordinates (free-flyer body twist, or the Euler-chain rates)."""
+    model = robot.model
+    n = len(q)
+    if robot.euler_chain:
+        from .assembly import platform_state
+
+        zeros = np.zeros_like(X)
+        _, R, _, _, _, _ = platform_state(X, zeros, zeros, 0.0)
+        rs = np.einsum("nij,lj->nli", R, legs.s_local)
+        # columns in Euler-chain order x, y, z, yaw, pitch, roll -> map by v index below
+        phi, th, psi = X[:, 3:].T
+        e_x = np.stack([np.cos(psi) * np.cos(th), np.sin(psi) * np.cos(th), -np.sin(th)], -1)
+        e_y = np.stack([-np.sin(psi), np.cos(psi), 0 * psi], -1)
+        e_z = np.tile([0.0, 0.0, 1.0], (n, 1))
+        cols = {"platform_x": np.tile([1.0, 0, 0], (n, 1)), "platform_y": np.tile([0, 1.0, 0], (n, 1)),
+                "platform_z": np.tile([0, 0, 1.0], (n, 1))}
+        J = np.zeros((n, legs.u.shape[0], 3, model.nv))
+        for name, col in cols.items():
+            J[:, :, :, model.idx_vs[model.getJointId(name)]] = col[:, None, :]
+        for name, axis in (("platform_roll", e_x), ("platform_pitch", e_y), ("platform_yaw", e_z)):
+            J[:, :, :, model.idx_vs[model.getJointId(name)]] = np.cross(axis[:, None, :], rs)
+        idx = [model.idx_vs[model.getJointId(k)] for k in
+               ("platform_x", "platform_y", "platform_z", "platform_roll", "platform_pitch", "platform_yaw")]
+        return J[..., idx], np.array(idx)
+    jid = robot.platform_joint_id
+    iq, iv = model.idx_qs[jid], model.idx_vs[jid]
+    quat = q[:, iq + 3:iq + 7]
+    R = np.array([pin.Quaternion(c[3], c[0], c[1], c[2]).toRotationMatrix() for c in quat])
+    s = legs.s_local
+    skew = np.zeros((s.shape[0], 3, 3))
+    skew[:, 0, 1], skew[:, 0, 2], skew[:, 1, 2] = -s[:, 2], s[:, 1], -s[:, 0]
+    skew[:, 1, 0], skew[:, 2, 0], skew[:, 2, 1] = s[:, 2], -s[:, 1], s[:, 0]
+    local = np.concatenate([np.broadcast_to(np.eye(3), skew.shape), -skew], axis=-1)  # (L,3,6)
+    J = np.einsum("nij,ljk->nlik", R, local)
+    return J, np.arange(iv, iv + 6)
+
+
+def closure_forces_batched(robot: StewartRobot, X: np.ndarray, q: np.ndarray, tau: np.ndarray,
+                           legs: TreeLegs | None = None):
+    """Solve (B1) by its structure for all samples: returns (actuator_forces (N, 6),
+    lambda (N, L, 3) force of the platform on each leg tip, world)."""
+    legs = tree_legs(robot) if legs is None else legs
+    fp = robot.mechanism.pneumatic_force
+    n_legs = legs.u.shape[0]
+    # leg Jacobians (world): columns a1 x r, a2 x r, n  (from the tree's own frames)
+    r = _tip_positions(robot, legs, q) - legs.u[None]
+    q1 = q[:, legs.iq[:, 0]]
+    c, s_ = np.cos(q1), np.sin(q1)
+    a1 = np.broadcast_to(legs.F1[None, :, :, 0], r.shape)
+    a2 = c[..., None] * legs.F1[None, :, :, 1] + s_[..., None] * legs.F1[None, :, :, 2]
+    nvec = r / np.linalg.norm(r, axis=-1, keepdims=True)
+    Jleg = np.stack([np.cross(a1, r), np.cross(a2, r), nvec], axis=-1)      # (N, L, 3, 3)
+    tau_leg = np.stack([tau[:, legs.iv[:, k]] for k in range(3)], axis=-1)   # (N, L, 3)
+    Jplat, iv_plat = _platform_point_jacobians(robot, legs, q, X)            # (N, L, 3, 6)
+    tau_plat = tau[:, iv_plat]
+    # lambda_i = J_leg^-T (tau_leg - e3 f_i) = mu_i - f_i * w_i
+    JlegT = np.swapaxes(Jleg, -1, -2)
+    mu = np.linalg.solve(JlegT, tau_leg[..., None])[..., 0]
+    e3 = np.broadcast_to([0.0, 0.0, 1.0], tau_leg.shape)
+    w = np.linalg.solve(JlegT, e3[..., None])[..., 0]
+    # platform rows: tau_plat = -sum_i Jplat_i^T (mu_i - f_i w_i)
+    cols = np.einsum("nlij,nli->nlj", Jplat, w)                              # (N, L, 6)
+    rhs = tau_plat + np.einsum("nlij,nli->nj", Jplat, mu)
+    if n_legs > 6:
+        rhs = rhs - fp * cols[:, 6:].sum(axis=1)
+    A = np.swapaxes(cols[:, :6], 1, 2)                                       # (N, 6, 6)
+    f = np.linalg.solve(A, rhs[..., None])[..., 0]
+    forces = np.concatenate([f, np.full((len(q), n_legs - 6), fp)], axis=1)
+    lam = mu - forces[..., None] * w
+    return f, lam
+
+
+def _tip_positions(robot, legs: TreeLegs, q: np.ndarray) -> np.ndarray:
+    """Leg tip (spherical joint) positions (N, L, 3), world, from the leg's own joints."""
+    q1, q2, q3 = (q[:, legs.iq[:, k]] for k in range(3))
+    b = legs.beta0[None] + q2
+    local = np.stack([np.sin(b), -np.sin(q1) * np.cos(b), np.cos(q1) * np.cos(b)], -1)
+    return legs.u[None] + q3[..., None] * np.einsum("lij,nlj->nli", legs.F1, local)
+
+
+def closure_forces_loop(robot: StewartRobot, q: np.ndarray, tau: np.ndarray):
+    """Reference: per sample, Pinocchio's closure Jacobians and a dense solve of (B1)."""
+    model, data = robot.model, robot.data
+    n_legs = robot.n_legs
+    fp = robot.mechanism.pneumatic_force
+    iv_act = [model.idx_vs[j] for j in robot.actuated_joint_ids]
+    iv_pas = [model.idx_vs[j] for j in robot.passive_joint_ids]
+    f = np.empty((len(q), 6))
+    lam = np.empty((len(q), n_legs, 3))
+    K = np.zeros((model.nv, model.nv))
+    for k in range(len(q)):
+        pin.computeJointJacobians(model, data, q[k])
+        Jc = pin.getConstraintsJacobian(model, data, robot.constraint_models, robot.constraint_datas) \
+            if _calc_constraints(robot) else None
+        K[:] = 0.0
+        K[iv_act, np.arange(6)] = 1.0
+        K[:, 6:] = Jc.T
+        rhs = tau[k].copy()
+        rhs[iv_pas] -= fp
+        sol = np.linalg.solve(K, rhs)
+        f[k] = sol[:6]
+        lam[k] = _world_closure_forces(robot, data, sol[6:])
+    return f, lam
+
+
+def _calc_constraints(robot) -> bool:
+    for cm, cd in zip(robot.constraint_models, robot.constraint_datas):
+        cm.calc(robot.model, robot.data, cd)
+    return True
+
+
+def _world_closure_forces(robot, data, lam_rows: np.ndarray) -> np.ndarray:
+    """Closure multipliers (3L,) to forces of the platform on each leg tip, world frame.
+
+    A point anchor's rows are expressed in joint1's frame at the anchor (the leg's
+    piston frame here). With the sign of (B1), the multiplier is the force exerted ON
+    joint2's body (the platform) BY joint1's (the leg), so the platform's force on the
+    leg tip is its opposite (checked against the structured solve in the tests)."""
+    out = []
+    for i, cm in enumerate(robot.constraint_models):
+        R1 = (data.oMi[cm.joint1_id] * cm.joint1_placement).rotation
+        out.append(-(R1 @ lam_rows[3 * i:3 * i + 3]))
+    return np.array(out)
+
+
+def inverse_dynamics(robot: StewartRobot, X, Xdot, Xddot, *, method: str = "batched",
+                     num_threads: int = 1) -> RneaDynamics:
+    """Pinocchio inverse dynamics of the closed machine along (X, Xdot, Xddot) (N, 6).
+
+    ``method``: ``"batched"`` (structured solve, vectorized) or ``"loop"`` (per-sample
+    dense solve with Pinocchio's closure Jacobians).
+    """
+    legs = tree_legs(robot)
+    q, v, a = tree_motion(robot, X, Xdot, Xddot, legs)
+    tau = batched_rnea(robot, q, v, a, num_threads)
+    if method == "batched":
+        f, lam = closure_forces_batched(robot, np.atleast_2d(X), q, tau, legs)
+    elif method == "loop":
+        f, lam = closure_forces_loop(robot, q, tau)
+    else:
+        raise ValueError(f"method: must be 'batched' or 'loop', got {method!r}")
+    forces = np.concatenate([f, np.full((len(q), robot.n_legs - 6), robot.mechanism.pneumatic_force)], 1)
+    return RneaDynamics(f, forces, -lam, q, v, a, tau)
+
+
+def energies(robot: StewartRobot, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Kinetic and potential energy (J) of the whole machine per sample, from
+    Pinocchio's ``computeKineticEnergy`` / ``computePotentialEnergy``."""
+    model, data = robot.model, robot.model.createData()
+    ke = np.array([pin.computeKineticEnergy(model, data, qi, vi) for qi, vi in zip(q, v)])
+    pe = np.array([pin.computePotentialEnergy(model, data, qi) for qi in q])
+    return ke, pe

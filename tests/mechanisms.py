@@ -1,0 +1,175 @@
+"""Test helpers: random but valid :class:`Mechanism` objects and smooth trajectories.
+
+Reused by several test modules; no pytest dependency.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from stewart_pin.geometry import Mechanism, ujoint_axes
+from stewart_pin.joints import (
+    electric_base_angles,
+    electric_base_joints,
+    electric_platform_angles,
+    electric_platform_joints,
+    pneumatic_joints,
+)
+from stewart_pin.params import RigidBody, UJointAxis
+
+__all__ = [
+    "random_mechanism",
+    "symmetric_mechanism",
+    "random_rotation",
+    "random_poses",
+    "smooth_trajectory",
+]
+
+GRAVITY = np.array([0.0, 0.0, -9.81])
+
+
+def random_rotation(rng: np.random.Generator) -> np.ndarray:
+    """A uniformly random rotation matrix (3, 3)."""
+    q, r = np.linalg.qr(rng.normal(size=(3, 3)))
+    q = q * np.sign(np.diag(r))
+    if np.linalg.det(q) < 0:
+        q[:, 0] = -q[:, 0]
+    return q
+
+
+def _principal(rng, lo, hi, axial=None):
+    """Principal moments [Ixx, Iyy, Izz] with Ixx != Iyy, obeying the triangle inequality."""
+    ixx, iyy = rng.uniform(lo, hi, size=2)
+    izz = rng.uniform(0.02, 0.2) * min(ixx, iyy) if axial is None else axial
+    return np.array([ixx, iyy, izz])
+
+
+def _circle(rng, angles, radius, jitter, z_jitter):
+    """Points near ``radius`` at ``angles`` (from +y, ccw) with jittered angle/radius/height."""
+    n = len(angles)
+    ang = np.asarray(angles) + rng.uniform(-jitter, jitter, n)
+    rad = radius * rng.uniform(0.95, 1.05, n)
+    return np.stack([-rad * np.sin(ang), rad * np.cos(ang), rng.uniform(-z_jitter, z_jitter, n)], 1)
+
+
+def random_mechanism(
+    seed: int,
+    *,
+    pwcs: bool = True,
+    massless_legs: bool = False,
+    stroke: float = 0.9,
+    zh: float = 2.0,
+    load_mass: float | None = None,
+    pneumatic_force: float | None = None,
+    gravity=GRAVITY,
+) -> Mechanism:
+    """A random, valid mechanism (L = 9 with ``pwcs``, else 6).
+
+    Irregular joint coordinates (jittered angles, radii and heights), an off-centre load
+    with a full 3x3 inertia, per-leg random leg bodies with unequal transverse inertias,
+    random horizontal U axes at least ~37 deg from the home legs, and a stroke placed so
+    that every home length sits at mid-stroke +- 0.1 m (legs well inside the stroke).
+    """
+    rng = np.random.default_rng(seed)
+    L = 9 if pwcs else 6
+    # electric legs: the standard zig-zag pairs (joints.py), with jitter
+    base = _circle(rng, electric_base_angles(1.5, 0.3), 1.5, 0.03, 0.04)
+    plat = _circle(rng, electric_platform_angles(1.0, 0.25), 1.0, 0.03, 0.04)
+    if pwcs:
+        ang = rng.uniform(0, 2 * np.pi) + np.radians([0.0, 120.0, 240.0])
+        base = np.vstack([base, _circle(rng, ang, 1.3, 0.15, 0.04)])
+        plat = np.vstack([plat, _circle(rng, ang + rng.uniform(-0.3, 0.3), 0.8, 0.15, 0.04)])
+    home = np.array([0.0, 0.0, zh]) + plat - base
+    lh = np.linalg.norm(home, axis=1)
+    n0 = home / lh[:, None]
+    # stroke: mid-stroke at the mean home length of the electric legs
+    mid = lh[:6].mean()
+    lo = np.full(L, mid - stroke / 2)
+    hi = np.full(L, mid + stroke / 2)
+    if pwcs:
+        lo[6:] = lh[6:] - stroke / 2
+        hi[6:] = lh[6:] + stroke / 2
+    assert np.all(lh > lo + 0.2) and np.all(lh < hi - 0.2), (lh, lo, hi)
+    # U axes: random horizontal, not close to parallel to the home leg
+    axes = np.empty((L, 3))
+    for i in range(L):
+        while True:
+            t = rng.uniform(0, 2 * np.pi)
+            ax = np.array([np.cos(t), np.sin(t), 0.0])
+            if abs(ax @ n0[i]) < 0.6:
+                break
+        axes[i] = ax
+    mass = lambda lo_, hi_: np.zeros(L) if massless_legs else rng.uniform(lo_, hi_, L)  # noqa: E731
+    cyl_m, pis_m = mass(30.0, 80.0), mass(10.0, 30.0)
+    cyl_i = np.zeros((L, 3)) if massless_legs else np.array([_principal(rng, 2.0, 8.0) for _ in range(L)])
+    pis_i = np.zeros((L, 3)) if massless_legs else np.array([_principal(rng, 0.5, 3.0) for _ in range(L)])
+    Q = random_rotation(rng)
+    principal = rng.uniform(1500.0, 3000.0, 3)
+    principal[2] = rng.uniform(abs(principal[0] - principal[1]) + 100, principal[0] + principal[1] - 100)
+    load = RigidBody(
+        mass=float(rng.uniform(2000.0, 3500.0) if load_mass is None else load_mass),
+        com=np.array([rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2), rng.uniform(0.4, 1.0)]),
+        inertia=Q @ np.diag(principal) @ Q.T,
+    )
+    fp = (float(rng.uniform(10000.0, 15000.0)) if pneumatic_force is None else pneumatic_force) if pwcs else 0.0
+    return Mechanism(
+        base_joints=base, platform_joints=plat, ujoint_axes=axes, zh=zh,
+        min_length=lo, max_length=hi,
+        cylinder_mass=cyl_m, cylinder_com=rng.uniform(0.3, 0.6, L) if not massless_legs else np.full(L, 0.4),
+        cylinder_inertia=cyl_i,
+        piston_mass=pis_m, piston_com=rng.uniform(0.3, 0.6, L) if not massless_legs else np.full(L, 0.4),
+        piston_inertia=pis_i,
+        load=load, gravity=np.array(gravity, dtype=float), pneumatic_force=fp,
+    )
+
+
+def symmetric_mechanism(
+    *, pwcs: bool = True, axis: UJointAxis = UJointAxis.PERPENDICULAR, load_mass: float = 3000.0,
+    pneumatic_force: float = 12000.0,
+) -> Mechanism:
+    """A D3-symmetric mechanism (standard 6-6 layout, pneumatic layout I) with identical
+    legs and the load's centre of mass on the z axis."""
+    base = electric_base_joints(1.6, 0.35)
+    plat = electric_platform_joints(1.2, 0.30)
+    L = 6
+    if pwcs:
+        ang = np.radians([0.0, 120.0, 240.0])
+        base = np.vstack([base, pneumatic_joints(1.45, ang)])
+        plat = np.vstack([plat, pneumatic_joints(0.9, ang)])
+        L = 9
+    zh = 2.0
+    lh = np.linalg.norm(np.array([0, 0, zh]) + plat - base, axis=1)
+    full = lambda v: np.tile(np.asarray(v, dtype=float), (L, 1))  # noqa: E731
+    return Mechanism(
+        base_joints=base, platform_joints=plat, ujoint_axes=ujoint_axes(base, plat, zh, axis), zh=zh,
+        min_length=lh - 0.45, max_length=lh + 0.45,
+        cylinder_mass=np.full(L, 60.0), cylinder_com=np.full(L, 0.45),
+        cylinder_inertia=full([6.0, 5.0, 0.15]),
+        piston_mass=np.full(L, 25.0), piston_com=np.full(L, 0.55),
+        piston_inertia=full([3.0, 2.5, 0.03]),
+        load=RigidBody(load_mass, np.array([0.0, 0.0, 0.8]), np.diag([2900.0, 2900.0, 2400.0])),
+        gravity=GRAVITY.copy(), pneumatic_force=pneumatic_force if pwcs else 0.0,
+    )
+
+
+def random_poses(rng: np.random.Generator, n: int, lin: float = 0.2, ang: float = 0.2) -> np.ndarray:
+    """Random poses X (n, 6): translations in +-lin m, Euler angles in +-ang rad."""
+    scale = np.array([lin, lin, lin, ang, ang, ang])
+    return rng.uniform(-1.0, 1.0, size=(n, 6)) * scale
+
+
+def smooth_trajectory(t, seed: int = 0, lin: float = 0.15, ang: float = 0.15, n_terms: int = 3):
+    """A smooth trajectory of sums of sines: X, Xdot, Xddot (len(t), 6), exact derivatives.
+
+    Each DoF is ``sum_k A_k sin(w_k t + p_k)`` with ``sum_k A_k`` <= lin (m) or ang (rad).
+    """
+    rng = np.random.default_rng(seed)
+    t = np.asarray(t, dtype=float)[:, None, None]
+    amp = rng.dirichlet(np.ones(n_terms), size=6).T[None] * np.array([lin] * 3 + [ang] * 3)
+    w = rng.uniform(1.0, 6.0, size=(1, n_terms, 6))
+    p = rng.uniform(0, 2 * np.pi, size=(1, n_terms, 6))
+    arg = w * t + p
+    X = (amp * np.sin(arg)).sum(1)
+    Xd = (amp * w * np.cos(arg)).sum(1)
+    Xdd = (-amp * w**2 * np.sin(arg)).sum(1)
+    return X, Xd, Xdd

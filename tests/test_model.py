@@ -1,0 +1,151 @@
+"""Model layer: xacro URDF, Pinocchio model, loop closures, MJCF, checked-in files."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+import yourdfpy
+
+from stewart_pin import ModelError, load
+from stewart_pin.assembly import tree_motion
+from stewart_pin.model import (build_model, closure_constraints, closure_residuals,
+                               generate_mjcf, generate_urdf, home_configuration, verify_model,
+                               write_robot_files)
+from stewart_pin.params import load_params, params_to_dict
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def explicit_config() -> dict:
+    """The default robot with irregular explicit joint coordinates."""
+    cfg = params_to_dict(load_params())
+    rng = np.random.default_rng(7)
+    geo = cfg["geometry"]
+    for key in ("rb", "db", "rp", "dp"):
+        del geo[key]
+    base = load_params().geometry.base_joints + rng.uniform(-0.08, 0.08, (6, 3))
+    plat = load_params().geometry.platform_joints + rng.uniform(-0.08, 0.08, (6, 3))
+    geo["base_joints"] = base.tolist()
+    geo["platform_joints"] = plat.tolist()
+    geo["ujoint_axis"] = "tangential"
+    return cfg
+
+
+def test_default_robot_structure():
+    robot = load()
+    assert robot.model.nv == 6 + 9 * 3
+    assert robot.model.nq == 7 + 9 * 3
+    assert len(robot.constraint_models) == 9
+    assert len(robot.rigid_constraint_models) == 9
+    assert [robot.model.names[j] for j in robot.actuated_joint_ids] == [
+        f"leg{k}_slider" for k in range(1, 7)]
+    assert [robot.model.names[j] for j in robot.passive_joint_ids] == [
+        f"leg{k}_slider" for k in range(7, 10)]
+    mass = sum(i.mass for i in robot.model.inertias)
+    p = robot.params
+    expected = (p.payload.mass + p.platform.mass + 6 * (p.legs.cylinder_mass + p.legs.piston_mass)
+                + 3 * (p.pwcs.legs.cylinder_mass + p.pwcs.legs.piston_mass))
+    assert mass == pytest.approx(expected, rel=1e-14)
+
+
+def test_without_pwcs_has_six_chains():
+    robot = load(pwcs=False)
+    assert robot.model.nv == 6 + 6 * 3
+    assert len(robot.constraint_models) == 6
+    assert robot.passive_joint_ids == []
+    assert robot.variant(pwcs=True).model.nv == 33
+
+
+@pytest.mark.parametrize("config", [None, "explicit"])
+@pytest.mark.parametrize("platform_joint", ["floating", "euler"])
+def test_closure_residual_at_home(config, platform_joint):
+    robot = load(explicit_config() if config == "explicit" else None, platform_joint=platform_joint)
+    res = closure_residuals(robot.model, robot.model.createData(), robot.constraint_models,
+                            robot.q_home)
+    assert np.max(np.abs(res)) < 1e-12
+
+
+@pytest.mark.parametrize("platform_joint", ["floating", "euler"])
+def test_assembled_motion_satisfies_closures(platform_joint):
+    robot = load(explicit_config(), platform_joint=platform_joint)
+    rng = np.random.default_rng(3)
+    X = rng.uniform(-1, 1, (6, 6)) * [0.15, 0.15, 0.15, 0.12, 0.12, 0.2]
+    Xd = rng.normal(size=(6, 6))
+    Xdd = rng.normal(size=(6, 6))
+    q, v, a = tree_motion(robot, X, Xd, Xdd)
+    m, d = robot.model, robot.model.createData()
+    for k in range(len(X)):
+        pin.forwardKinematics(m, d, q[k], v[k], a[k])
+        for cm in robot.constraint_models:
+            cd = cm.createData()
+            cm.calc(m, d, cd)
+            assert np.max(np.abs(cd.constraint_position_error)) < 1e-12
+            assert np.max(np.abs(cd.constraint_velocity_error)) < 1e-11
+            assert np.max(np.abs(cd.constraint_acceleration_error)) < 1e-10
+
+
+def test_urdf_pinocchio_and_yourdfpy_agree(tmp_path):
+    """Same link placements from two URDF parsers, at home and at an assembled pose."""
+    robot = load(platform_joint="euler")  # yourdfpy has no floating-joint configuration
+    path = tmp_path / "r.urdf"
+    path.write_text(robot.urdf)
+    urdf = yourdfpy.URDF.load(str(path), build_scene_graph=True, load_meshes=False)
+    X = np.array([[0.1, -0.05, 0.08, 0.1, -0.07, 0.15]])
+    q_pose = tree_motion(robot, X)[0][0]
+    m, d = robot.model, robot.model.createData()
+    links = [f"leg{k}_{part}" for k in range(1, 10) for part in ("cylinder", "piston", "tip")]
+    links += ["platform", "payload"] + [f"leg{k}_anchor" for k in range(1, 10)]
+    for q in (robot.q_home, q_pose):
+        cfg = {}
+        for j in range(1, m.njoints):
+            cfg[m.names[j]] = float(q[m.idx_qs[j]])
+        urdf.update_cfg(cfg)
+        pin.framesForwardKinematics(m, d, q)
+        for link in links:
+            T = urdf.get_transform(frame_to=link, frame_from="world")
+            oMf = d.oMf[m.getFrameId(link)]
+            assert np.allclose(T[:3, 3], oMf.translation, atol=1e-12), link
+            assert np.allclose(T[:3, :3], oMf.rotation, atol=1e-12), link
+
+
+def test_mjcf_loads_with_nine_point_anchors(tmp_path):
+    robot = load()
+    path = tmp_path / "fum.xml"
+    path.write_text(generate_mjcf(robot.params))
+    model, constraints, _ = pin.buildModelAndConstraintsFromMJCF(str(path))
+    assert len(constraints) == 9
+    assert all(isinstance(c, pin.PointAnchorConstraintModel) for c in constraints)
+    assert sum(i.mass for i in model.inertias) == pytest.approx(
+        sum(i.mass for i in robot.model.inertias), rel=1e-12)
+    data = model.createData()
+    q0 = pin.neutral(model)
+    pin.forwardKinematics(model, data, q0)
+    pin.computeJointJacobians(model, data, q0)
+    for cm in constraints:
+        cd = cm.createData()
+        cm.calc(model, data, cd)
+        assert np.max(np.abs(cd.constraint_position_error)) < 1e-12
+
+
+def test_checked_in_files_are_current(tmp_path):
+    """urdf/fum.* must equal a fresh generation (regenerate: stewart-pin urdf --out urdf/fum.urdf)."""
+    written = write_robot_files(load(), tmp_path / "fum.urdf")
+    for path in written:
+        checked_in = ROOT / "urdf" / path.name
+        assert checked_in.exists(), checked_in
+        assert checked_in.read_text() == path.read_text(), f"{checked_in} is stale"
+
+
+def test_verification_catches_dropped_inertial():
+    params = load_params()
+    urdf = generate_urdf(params)
+    bad = urdf.replace('<mass value="60.0"/>', '<mass value="np.float64(60.0)"/>', 1)
+    assert bad != urdf
+    model, _, _ = build_model(bad)
+    anchors, _ = closure_constraints(model, 9)
+    with pytest.raises(ModelError, match="total mass"):
+        verify_model(model, params, 9, False, anchors,
+                     home_configuration(model, params, 9))
