@@ -27,7 +27,7 @@ import numpy as np
 
 from .errors import KinematicsError
 from .geometry import Mechanism
-from .kinematics import LegKinematics, _aos, _cross, _dot, _soa
+from .kinematics import LegKinematics, _aos, _cross, _dot, _pl, _soa
 
 __all__ = [
     "AnalyticDynamics",
@@ -102,15 +102,24 @@ def platform_wrench(mech: Mechanism, kin: LegKinematics, external_wrench=None) -
     _check(mech, kin)
     load = mech.load
     m = float(load.mass)
-    R, Om, Omd = kin.R, kin.Omega, kin.Omegadot
-    rt = R @ load.com
-    at = kin.Pddot + np.cross(Omd, rt) + np.cross(Om, np.cross(Om, rt))
-    It = R @ load.inertia @ np.swapaxes(R, 1, 2)
-    IOm = np.einsum("nij,nj->ni", It, Om)
-    IOmd = np.einsum("nij,nj->ni", It, Omd)
-    W = np.empty((kin.n_samples, 6))
-    W[:, :3] = m * (at - mech.gravity)
-    W[:, 3:] = IOmd + np.cross(Om, IOm) + np.cross(rt, W[:, :3])
+    R = kin.R
+    Om, Omd = kin.Omega.T, kin.Omegadot.T  # (3, N)
+    rt = np.matmul(R, load.com).T
+    at = _cross(Omd, rt)
+    at += _cross(Om, _cross(Om, rt))
+    at += kin.Pddot.T
+    # I_t w = R I (R^T w), evaluated in the moving frame
+    Rt = R.transpose(1, 2, 0)  # (3, 3, N): Rt[i, j] = R_ij
+    Ob = np.einsum("ijn,in->jn", Rt, Om)
+    Obd = np.einsum("ijn,in->jn", Rt, Omd)
+    IOm = np.einsum("ijn,jk,kn->in", Rt, load.inertia, Ob)
+    IOmd = np.einsum("ijn,jk,kn->in", Rt, load.inertia, Obd)
+    Wt = np.empty((6, kin.n_samples))
+    np.multiply(m, at - mech.gravity[:, None], out=Wt[:3])
+    _cross(rt, Wt[:3], out=Wt[3:])
+    Wt[3:] += IOmd
+    Wt[3:] += _cross(Om, IOm)
+    W = np.ascontiguousarray(Wt.T)
     ext = _external(external_wrench, kin.n_samples)
     if ext is not None:
         W -= ext
@@ -158,6 +167,7 @@ def inverse_dynamics(mech: Mechanism, kin: LegKinematics, external_wrench=None) 
     _check(mech, kin)
     Ns, L = kin.n_samples, kin.n_legs
     g = mech.gravity.reshape(3, 1, 1)
+    col = lambda v: v[:, None]  # noqa: E731  per-leg (L,) -> (L, 1)
     n = _soa(kin.directions)
     nd = _soa(kin.ndot)
     ndd = _soa(kin.nddot)
@@ -165,13 +175,13 @@ def inverse_dynamics(mech: Mechanism, kin: LegKinematics, external_wrench=None) 
     y = _soa(kin.ujoint_y)
     z = _soa(kin.ujoint_z)
     rs = _soa(kin.arms)
-    l, ld, ldd = kin.lengths, kin.speeds, kin.accelerations
-    a, b = kin.n_dot_x, kin.n_dot_z
-    wx, wy, wxd, wyd = kin.wx, kin.wy, kin.wxdot, kin.wydot
+    l, ld, ldd = kin.lengths.T, kin.speeds.T, kin.accelerations.T  # (L, N)
+    a, b = kin.n_dot_x.T, kin.n_dot_z.T
+    wx, wy, wxd, wyd = kin.wx.T, kin.wy.T, kin.wxdot.T, kin.wydot.T
 
-    mc, cc, mp = mech.cylinder_mass, mech.cylinder_com, mech.piston_mass
-    dp = l - mech.piston_com  # distance of the piston com from u
-    I1, I2, I3 = (mech.cylinder_inertia + mech.piston_inertia).T
+    mc, cc, mp = col(mech.cylinder_mass), col(mech.cylinder_com), col(mech.piston_mass)
+    dp = l - col(mech.piston_com)  # distance of the piston com from u
+    I1, I2, I3 = (mech.cylinder_inertia + mech.piston_inertia).T[:, :, None]
 
     # com accelerations
     ac = cc * ndd
@@ -206,31 +216,30 @@ def inverse_dynamics(mech: Mechanism, kin: LegKinematics, external_wrench=None) 
     h = mp * _dot(apg, n)
 
     # platform: lateral reactions G = -F^l_M act on the load
-    Gsum = -Fl.sum(axis=2)  # (3, N)
-    Msum = -_cross(rs, Fl).sum(axis=2)
-    rsxn = _cross(rs, n)
+    J = np.empty((6, L, Ns))  # J_V^T, internal layout [row, leg, sample]
+    J[:3] = n
+    _cross(rs, n, out=J[3:])
+    # W - sum_i [G_i; R s'_i x G_i] = W + sum_i [F^l_i; R s'_i x F^l_i]
     W = platform_wrench(mech, kin, external_wrench)
-    rhs = W.copy()
-    rhs[:, :3] -= Gsum.T
-    rhs[:, 3:] -= Msum.T
-    F = np.empty((Ns, L))
+    rhs = W.T.copy()  # (6, N)
+    rhs[:3] += Fl.sum(axis=1)
+    rhs[3:] += _cross(rs, Fl).sum(axis=1)
+    F = np.empty((L, Ns))
     if L > 6:
-        fp = mech.pneumatic_force - h[:, 6:]
-        rhs[:, :3] -= np.einsum("knl,nl->nk", n[:, :, 6:], fp)
-        rhs[:, 3:] -= np.einsum("knl,nl->nk", rsxn[:, :, 6:], fp)
-        F[:, 6:] = mech.pneumatic_force
-    A = np.empty((Ns, 6, 6))  # J_V(1..6)^T
-    A[:, :3, :] = np.moveaxis(n[:, :, :6], 0, 1)
-    A[:, 3:, :] = np.moveaxis(rsxn[:, :, :6], 0, 1)
+        fp = mech.pneumatic_force - h[6:]
+        rhs -= np.einsum("rln,ln->rn", J[:, 6:], fp)
+        F[6:] = mech.pneumatic_force
+    A = J[:, :6].transpose(2, 0, 1)  # (N, 6, 6) = J_V(1..6)^T per sample
     try:
-        fe = np.linalg.solve(A, rhs[..., None])[..., 0]
+        fe = np.linalg.solve(A, rhs.T[..., None])[..., 0]
     except np.linalg.LinAlgError:
         cond = np.linalg.cond(A)
         k = int(np.argmax(~np.isfinite(cond) | (cond > 1e15)))
         raise KinematicsError(
             f"inverse dynamics: the electric legs' Jacobian is singular at sample {k}"
         ) from None
-    F[:, :6] = fe + h[:, :6]
+    F[:6] = fe.T
+    F[:6] += h[:6]
     f = F - h  # axial force of each leg on the platform
 
     sph = f * n
@@ -239,14 +248,14 @@ def inverse_dynamics(mech: Mechanism, kin: LegKinematics, external_wrench=None) 
     FB += mp * apg
     FB += sph  # - F_M = + (f n + G)
     return AnalyticDynamics(
-        actuator_forces=F[:, :6].copy(),
-        leg_forces=F,
+        actuator_forces=np.ascontiguousarray(F[:6].T),
+        leg_forces=F.T,
         spherical_reactions=_aos(sph),
-        spherical_axial=f,
+        spherical_axial=f.T,
         spherical_lateral=_aos(-Fl),
         ujoint_moments=_aos(MB),
         ujoint_forces=_aos(FB),
-        piston_axial_inertia=h,
+        piston_axial_inertia=h.T,
         platform_wrench=W,
     )
 
@@ -262,13 +271,14 @@ def kinetic_energy(mech: Mechanism, kin: LegKinematics) -> np.ndarray:
     n, nd, y = _soa(kin.directions), _soa(kin.ndot), _soa(kin.ujoint_y)
     ex = _cross(y, n)
     om = _soa(kin.omega)
-    cc, dp = mech.cylinder_com, kin.lengths - mech.piston_com
+    cc, dp = mech.cylinder_com[:, None], kin.lengths.T - mech.piston_com[:, None]
     vc = cc * nd
-    vp = kin.speeds * n + dp * nd
-    I = (mech.cylinder_inertia + mech.piston_inertia).T
+    vp = kin.speeds.T * n + dp * nd
+    I = (mech.cylinder_inertia + mech.piston_inertia).T[:, :, None]
     rot = I[0] * _dot(om, ex) ** 2 + I[1] * _dot(om, y) ** 2 + I[2] * _dot(om, n) ** 2
-    legs = 0.5 * (mech.cylinder_mass * _dot(vc, vc) + mech.piston_mass * _dot(vp, vp) + rot)
-    return T + legs.sum(axis=1)
+    legs = 0.5 * (mech.cylinder_mass[:, None] * _dot(vc, vc)
+                  + mech.piston_mass[:, None] * _dot(vp, vp) + rot)
+    return T + legs.sum(axis=0)
 
 
 def potential_energy(mech: Mechanism, kin: LegKinematics) -> np.ndarray:
@@ -278,9 +288,9 @@ def potential_energy(mech: Mechanism, kin: LegKinematics) -> np.ndarray:
     load = mech.load
     V = -load.mass * ((kin.P + kin.R @ load.com) @ g)
     n = _soa(kin.directions)
-    u = mech.base_joints.T[:, None, :]
-    rc = u + mech.cylinder_com * n
-    rp = u + (kin.lengths - mech.piston_com) * n
+    u = _pl(mech.base_joints)
+    rc = u + mech.cylinder_com[:, None] * n
+    rp = u + (kin.lengths.T - mech.piston_com[:, None]) * n
     gg = g.reshape(3, 1, 1)
-    legs = -(mech.cylinder_mass * _dot(rc, gg) + mech.piston_mass * _dot(rp, gg))
-    return V + legs.sum(axis=1)
+    legs = -(mech.cylinder_mass[:, None] * _dot(rc, gg) + mech.piston_mass[:, None] * _dot(rp, gg))
+    return V + legs.sum(axis=0)

@@ -12,6 +12,8 @@ import warnings
 from pathlib import Path
 from typing import Sequence
 
+import numpy as np
+
 from .errors import StewartPinError
 
 __all__ = ["main", "build_parser"]
@@ -60,6 +62,75 @@ def _cmd_urdf(args) -> int:
     return 0
 
 
+def _trajectory(args, robot):
+    from .trajectory import resolve_trajectory
+
+    return resolve_trajectory(args.trajectory, robot.params.workspace, args.sample_rate)
+
+
+def _cmd_forces(args) -> int:
+    from ._io import atomic_path
+    from .forces import actuator_forces
+    from .model import load
+
+    robot = load(args.config)
+    traj = _trajectory(args, robot)
+    res = actuator_forces(robot, traj, args.method, pwcs=not args.no_pwcs)
+    header = "t," + ",".join(f"f{k}" for k in range(1, 10))
+    with atomic_path(args.out) as tmp:
+        np.savetxt(tmp, np.column_stack([res.times, res.forces]), delimiter=",",
+                   header=header, comments="", fmt="%.17g")
+    print(args.out)
+    if args.plot:
+        from .plots import plot_forces
+
+        print(plot_forces(res, args.plot))
+    f = res.actuator_forces
+    k = np.unravel_index(np.argmax(np.abs(f)), f.shape)
+    print(f"{traj.name}: max {f.max():.1f} N, min {f.min():.1f} N; largest |force| "
+          f"{f[k]:.1f} N on actuator {k[1] + 1} at t = {res.times[k[0]]:.3f} s "
+          f"({res.method}, {'with' if res.pwcs else 'without'} PWCS)")
+    return 0
+
+
+def _cmd_trajectory(args) -> int:
+    from .errors import TrajectoryError
+    from .params import DOF_NAMES, load_params
+    from .trajectory import standard_trajectory, write_csv
+
+    params = load_params(args.config)
+    if args.name not in DOF_NAMES:
+        raise TrajectoryError(f"trajectory: unknown name {args.name!r}; allowed: {', '.join(DOF_NAMES)}")
+    traj = standard_trajectory(args.name, params.workspace.limits(args.name), args.sample_rate,
+                               mrp=params.workspace.mrp)
+    print(write_csv(traj, args.out))
+    for note in traj.notes:
+        print(f"note: {note}")
+    return 0
+
+
+def _cmd_study(args) -> int:
+    from .model import load
+    from .report import write_study
+    from .study import run_study
+
+    robot = load(args.config)
+    study = run_study(robot, args.method, args.sample_rate, args.grid_points, progress=True)
+    paths = write_study(study, args.out)
+    r = study.results
+    print(f"{r['robot']}: critical trajectory {r['critical_trajectory']}; static max force "
+          f"{r['static_max_force']['without_pwcs'] / 1e3:.2f} kN without PWCS, "
+          f"{r['static_max_force']['with_pwcs'] / 1e3:.2f} kN with PWCS")
+    print(f"wrote {len(paths)} files to {args.out} (summary.md, results.json, "
+          f"{sum(p.suffix == '.png' for p in paths)} figures)")
+    return 0
+
+
+def _add_method(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--method", "-m", choices=["analytic", "pinocchio"], default="analytic",
+                   help="inverse dynamics: the paper's Newton-Euler or Pinocchio RNEA (default analytic)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="stewart-pin",
                      description="Kinematics, dynamics and weight-compensation design of "
@@ -77,6 +148,31 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--euler", action="store_true",
                    help="platform on the 6-joint Euler chain instead of a floating joint")
     p.set_defaults(func=_cmd_urdf)
+
+    p = sub.add_parser("forces", help="actuator forces along a trajectory, to CSV")
+    _add_config(p)
+    _add_trajectory_opts(p)
+    _add_method(p)
+    p.add_argument("--no-pwcs", action="store_true", help="without the pneumatic legs")
+    p.add_argument("--out", "-o", required=True, help="CSV file: t,f1,...,f9 (N, + pushing)")
+    p.add_argument("--plot", default=None, help="also write a PNG of the six actuator forces")
+    p.set_defaults(func=_cmd_forces)
+
+    p = sub.add_parser("trajectory", help="write a standard trajectory as CSV")
+    p.add_argument("name", help="surge, sway, heave, roll, pitch or yaw")
+    _add_config(p)
+    p.add_argument("--sample-rate", type=float, default=1000.0, help="Hz (default 1000)")
+    p.add_argument("--out", "-o", required=True, help="CSV path")
+    p.set_defaults(func=_cmd_trajectory)
+
+    p = sub.add_parser("study", help="the paper's study: six trajectories, static forces, PWCS effect")
+    _add_config(p)
+    _add_method(p)
+    p.add_argument("--sample-rate", type=float, default=1000.0, help="Hz (default 1000)")
+    p.add_argument("--grid-points", type=int, default=3,
+                   help="points per DoF of the static workspace grid (default 3: -range, 0, +range)")
+    p.add_argument("--out", "-o", required=True, help="output folder")
+    p.set_defaults(func=_cmd_study)
 
     return parser
 

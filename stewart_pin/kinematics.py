@@ -1,9 +1,11 @@
 """Kinematics layer: poses, Jacobians, leg and universal-joint kinematics (method 2-4).
 
 Pure numpy. Everything is vectorized over N samples *and* L legs; there are no Python
-loops over samples. Internally vectors are kept component-first, ``(3, N, L)``, so that
-every operation works on contiguous ``(N, L)`` planes; the public arrays are ``(N, L, 3)``
-views of those buffers (moving the last axis to the front again is free).
+loops over samples. Internally vectors are kept component-first and sample-last,
+``(3, L, N)``, so that every numpy loop runs over N contiguous samples (per-sample
+quantities broadcast as ``(3, 1, N)``, per-leg constants as ``(3, L, 1)``); the public
+arrays are ``(N, L, 3)`` / ``(N, L)`` transposed views of those buffers (transposing back is
+free).
 
 Conventions (SI, radians):
 
@@ -113,13 +115,21 @@ def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def _soa(a: np.ndarray) -> np.ndarray:
-    """(..., 3) -> (3, ...) view."""
-    return np.moveaxis(a, -1, 0)
+    """Public (N, L, 3) -> internal (3, L, N) view (and (N, L) <-> (L, N))."""
+    return a.T
 
 
-def _aos(a: np.ndarray) -> np.ndarray:
-    """(3, ...) -> (..., 3) view."""
-    return np.moveaxis(a, 0, -1)
+_aos = _soa  # internal (3, L, N) -> public (N, L, 3) view
+
+
+def _ps(v: np.ndarray) -> np.ndarray:
+    """Per-sample vectors (N, 3) -> contiguous (3, 1, N)."""
+    return np.ascontiguousarray(v.T)[:, None, :]
+
+
+def _pl(v: np.ndarray) -> np.ndarray:
+    """Per-leg vectors (L, 3) -> (3, L, 1)."""
+    return np.ascontiguousarray(v.T)[:, :, None]
 
 
 # ----------------------------------------------------------------------------- platform
@@ -206,17 +216,18 @@ def platform_motion(mech: Mechanism, X, Xdot=None, Xddot=None) -> PlatformMotion
 
 
 def _arms(R: np.ndarray, s: np.ndarray) -> np.ndarray:
-    """``R s'_i`` component-first (3, N, L) for R (N, 3, 3), s (L, 3)."""
-    return np.einsum("nkj,lj->knl", R, s, optimize=False)
+    """``R s'_i`` internal layout (3, L, N) for R (N, 3, 3), s (L, 3)."""
+    return np.matmul(s, np.ascontiguousarray(R.transpose(1, 2, 0)))
 
 
 def _legs(mech: Mechanism, P: np.ndarray, R: np.ndarray):
     """Component-first arms R s', leg vectors, lengths and directions (Eq. 1-2)."""
     rs = _arms(R, mech.platform_joints)
-    lv = rs + (P.T[:, :, None] - mech.base_joints.T[:, None, :])
+    lv = rs + _ps(P)
+    lv -= _pl(mech.base_joints)
     length = np.sqrt(_dot(lv, lv))
     if np.any(length < 1e-12):
-        k, i = np.argwhere(length < 1e-12)[0]
+        i, k = np.argwhere(length < 1e-12)[0]
         raise KinematicsError(f"leg {i + 1} at sample {k} has zero length")
     return rs, lv, length, lv / length
 
@@ -228,15 +239,15 @@ def leg_vectors(mech: Mechanism, X):
     P = X[:, :3].copy()
     P[:, 2] += mech.zh
     _, lv, length, n = _legs(mech, P, rotation_matrices(X[:, 3:]))
-    return _aos(lv), length, _aos(n)
+    return _aos(lv), length.T, _aos(n)
 
 
 def _jv(rs: np.ndarray, n: np.ndarray) -> np.ndarray:
-    N, L = n.shape[1:]
-    J = np.empty((N, L, 6))
-    J[..., :3] = _aos(n)
-    J[..., 3:] = _aos(_cross(rs, n))
-    return J
+    L, N = n.shape[1:]
+    J = np.empty((6, L, N))
+    J[:3] = n
+    _cross(rs, n, out=J[3:])
+    return J.T
 
 
 def jacobian_v(mech: Mechanism, X) -> np.ndarray:
@@ -375,27 +386,27 @@ def leg_kinematics(
     P, Pd, Pdd, R, Om, Omd = pm
 
     rs, lv, l, n = _legs(mech, P, R)
-    q = lv + mech.base_joints.T[:, None, :]
-    Om_ = Om.T[:, :, None]
-    Omd_ = Omd.T[:, :, None]
+    q = lv + _pl(mech.base_joints)
+    Om_ = _ps(Om)
+    Omd_ = _ps(Omd)
 
     # velocity (Eq. 3-5)
     qd = _cross(Om_, rs)
-    qd += Pd.T[:, :, None]
+    qd += _ps(Pd)
     ld = _dot(qd, n)
     vperp = qd - ld * n
     inv_l = 1.0 / l
     nd = vperp * inv_l
 
     # universal-joint frame
-    x = mech.ujoint_axes.T[:, None, :]  # (3, 1, L)
+    x = _pl(mech.ujoint_axes)  # (3, L, 1)
     c = _cross(n, x)
     b = np.sqrt(_dot(c, c))  # = n . z
     if np.any(~(b >= singular_tol)):
-        k, i = np.argwhere(~(b >= singular_tol))[0]
+        k, i = np.argwhere(~(b.T >= singular_tol))[0]
         raise KinematicsError(
             f"leg {i + 1} at {_where(k, times)} is at a universal-joint singularity "
-            f"(leg nearly parallel to the base-fixed U axis: n.z = {b[k, i]:.3g} < {singular_tol:g})"
+            f"(leg nearly parallel to the base-fixed U axis: n.z = {b[i, k]:.3g} < {singular_tol:g})"
         )
     y = c / b
     z = _cross(x, y)
@@ -410,7 +421,7 @@ def leg_kinematics(
     # acceleration (Eq. 8)
     qdd = _cross(Omd_, rs)
     qdd += _cross(Om_, _cross(Om_, rs))
-    qdd += Pdd.T[:, :, None]
+    qdd += _ps(Pdd)
     ldd = _dot(qdd, n) + l * _dot(nd, nd)
     two_ld_nd = (2.0 * ld) * nd
     ndd = (qdd - ldd * n - two_ld_nd) * inv_l
@@ -429,10 +440,11 @@ def leg_kinematics(
     return LegKinematics(
         P=P, Pdot=Pd, Pddot=Pdd, R=R, Omega=Om, Omegadot=Omd,
         arms=_aos(rs), joint_positions=_aos(q), joint_velocities=_aos(qd),
-        joint_accelerations=_aos(qdd), vectors=_aos(lv), lengths=l, directions=_aos(n),
-        speeds=ld, accelerations=ldd, ndot=_aos(nd), nddot=_aos(ndd),
-        ujoint_x=_aos(xb), ujoint_y=_aos(y), ujoint_z=_aos(z), n_dot_x=a, n_dot_z=b,
-        omega=_aos(om), alpha=_aos(al), wx=wx, wy=wy, wxdot=wxd, wydot=wyd, lam=_aos(lam),
+        joint_accelerations=_aos(qdd), vectors=_aos(lv), lengths=l.T, directions=_aos(n),
+        speeds=ld.T, accelerations=ldd.T, ndot=_aos(nd), nddot=_aos(ndd),
+        ujoint_x=_aos(xb), ujoint_y=_aos(y), ujoint_z=_aos(z), n_dot_x=a.T, n_dot_z=b.T,
+        omega=_aos(om), alpha=_aos(al), wx=wx.T, wy=wy.T, wxdot=wxd.T, wydot=wyd.T,
+        lam=_aos(lam),
     )
 
 
@@ -456,10 +468,10 @@ def leg_body_motion(mech: Mechanism, kin: LegKinematics) -> LegBodyMotion:
     """Positions, velocities and accelerations of the cylinder and piston centres of mass
     (see :class:`LegBodyMotion`)."""
     n, nd, ndd = (_soa(kin.directions), _soa(kin.ndot), _soa(kin.nddot))
-    l, ld, ldd = kin.lengths, kin.speeds, kin.accelerations
-    cc = mech.cylinder_com
-    dp = l - mech.piston_com
-    u = mech.base_joints.T[:, None, :]
+    l, ld, ldd = kin.lengths.T, kin.speeds.T, kin.accelerations.T
+    cc = mech.cylinder_com[:, None]
+    dp = l - mech.piston_com[:, None]
+    u = _pl(mech.base_joints)
     return LegBodyMotion(
         _aos(u + cc * n), _aos(cc * nd), _aos(cc * ndd),
         _aos(u + dp * n), _aos(ld * n + dp * nd), _aos(ldd * n + 2.0 * ld * nd + dp * ndd),
@@ -553,7 +565,7 @@ def forward_kinematics(mech: Mechanism, lengths, X0=None, tol: float = 1e-12,
         P[:, 2] += mech.zh
         R = rotation_matrices(Xs[:, 3:])
         rs, _, l, n = _legs(sub, P, R)
-        return l, rs, n
+        return l.T, rs, n
 
     target = arr
     l, rs, n = residual(X)
@@ -564,7 +576,7 @@ def forward_kinematics(mech: Mechanism, lengths, X0=None, tol: float = 1e-12,
         if not np.any(todo):
             break
         idx = np.flatnonzero(todo)
-        J = _jv(rs[:, idx], n[:, idx])
+        J = _jv(rs[:, :, idx], n[:, :, idx])
         J[..., 3:] = np.einsum("nlj,njk->nlk", J[..., 3:], euler_rate_matrix(X[idx, 3:]))
         try:
             dX = np.linalg.solve(J, -r[idx][..., None])[..., 0]
@@ -586,8 +598,8 @@ def forward_kinematics(mech: Mechanism, lengths, X0=None, tol: float = 1e-12,
         X[idx] = Xt
         err[idx] = et
         r[idx] = rt
-        rs[:, idx] = rst
-        n[:, idx] = nt
+        rs[:, :, idx] = rst
+        n[:, :, idx] = nt
     if np.any(~(err <= tol)):
         k = int(np.argmax(~(err <= tol)))
         raise KinematicsError(

@@ -462,6 +462,7 @@ class StewartRobot:
 def _build(params: RobotParams, pwcs: bool, euler_chain: bool) -> StewartRobot:
     urdf = generate_urdf(params, pwcs=pwcs, euler_chain=euler_chain)
     model, visual, collision = build_model(urdf)
+    model.gravity = pin.Motion(np.concatenate([params.gravity, np.zeros(3)]))  # URDF has none
     mech = mechanism(params, pwcs)
     n = mech.n_legs
     anchors, rigid = closure_constraints(model, n)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -86,3 +87,70 @@ def format_summary(s: dict[str, Any]) -> str:
     else:
         lines.append("PWCS: off")
     return "\n".join(lines)
+
+
+# ----------------------------------------------------------------------------- study
+def study_summary_markdown(results: dict[str, Any]) -> str:
+    """The study as a table a person reads at a glance (kN)."""
+    r = results
+    lines = [
+        f"# Study of `{r['robot']}` ({r['method']} dynamics)",
+        "",
+        f"Critical trajectory: **{r['critical_trajectory']}** (largest absolute actuator force "
+        "without PWCS). Ranking: "
+        + ", ".join(f"{row['trajectory']} {row['peak_abs_force'] / 1e3:.2f} kN" for row in r["critical_ranking"]),
+        "",
+        "Forces in kN, + = pushing; max/min over the six actuators and the trajectory; RMS of the "
+        "worst actuator; balance = |min| / max of the actuator with the largest max "
+        "(1 = fully reversed loading).",
+        "",
+        "| trajectory | max | min | RMS | balance | max (PWCS) | min (PWCS) | RMS (PWCS) | balance (PWCS) | peak reduction | RMS reduction |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for name, t in r["trajectories"].items():
+        w, p, e = t["without_pwcs"], t["with_pwcs"], t["pwcs_effect"]
+        lines.append(
+            f"| {name} | {max(w['max']) / 1e3:.2f} | {min(w['min']) / 1e3:.2f} | {max(w['rms']) / 1e3:.2f} | "
+            f"{e['balance_without']:.2f} | {max(p['max']) / 1e3:.2f} | {min(p['min']) / 1e3:.2f} | "
+            f"{max(p['rms']) / 1e3:.2f} | {e['balance_with']:.2f} | {100 * e['peak_reduction']:.1f} % | "
+            f"{100 * e['rms_reduction']:.1f} % |")
+    s = r["static"]
+    lines += ["", "## Static forces (at rest)", "",
+              "| poses | max without PWCS | max with PWCS | worst pose without PWCS [x y z roll pitch yaw] | unreachable |",
+              "|---|---|---|---|---|"]
+    for key, label in (("workspace_grid", "workspace grid (incl. corners)"),
+                       ("trajectory_poses", "poses of the standard trajectories")):
+        a, b = s["without_pwcs"][key], s["with_pwcs"][key]
+        pose = ", ".join(f"{v:.3f}" for v in a["worst_pose"][:3]) + ", " + \
+            ", ".join(f"{np.degrees(v):.1f} deg" for v in a["worst_pose"][3:])
+        fmt = lambda v: "-" if v is None else f"{v / 1e3:.2f} kN"  # noqa: E731
+        lines.append(f"| {label} ({a['poses']}) | {fmt(a['max_force'])} (leg {a['worst_leg']}) | "
+                     f"{fmt(b['max_force'])} | {pose} | {a['unreachable_poses']} |")
+    pw = r["settings"]["pwcs"]
+    lines += ["", f"PWCS: Fp = {pw['force']:.0f} N, Rb = {pw['rb']}, Rp = {pw['rp']}, "
+                  f"theta = {pw['theta_deg']:.1f} deg. Sample rate {r['settings']['sample_rate']:g} Hz. "
+                  f"Computed in {r['elapsed_s']:.2f} s.", ""]
+    return "\n".join(lines)
+
+
+def write_study(study, out: str | Path) -> list[Path]:
+    """Write ``results.json``, ``summary.md`` and the figures of a StudyResult into
+    ``out`` (each file atomically). Returns the paths written."""
+    from . import plots
+    from ._io import atomic_write_json, atomic_write_text
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    r = study.results
+    paths = []
+    for name, cases in study.forces.items():
+        paths.append(plots.plot_trajectory_forces(name, cases["without_pwcs"], cases["with_pwcs"],
+                                                  out / f"forces_{name}.png"))
+    crit = r["critical_trajectory"]
+    paths.append(plots.plot_pwcs_comparison(crit, study.forces[crit]["without_pwcs"],
+                                            study.forces[crit]["with_pwcs"], out / "critical_pwcs.png"))
+    paths.append(plots.plot_statistics_bars(r["trajectories"], out / "statistics.png"))
+    paths.append(plots.plot_static_forces(study.static, out / "static_forces.png"))
+    paths.append(atomic_write_text(out / "summary.md", study_summary_markdown(r)))
+    paths.append(atomic_write_json(out / "results.json", r))
+    return paths

@@ -37,10 +37,12 @@ def random_rotation(rng: np.random.Generator) -> np.ndarray:
     return q
 
 
-def _principal(rng, lo, hi, axial=None):
-    """Principal moments [Ixx, Iyy, Izz] with Ixx != Iyy, obeying the triangle inequality."""
-    ixx, iyy = rng.uniform(lo, hi, size=2)
-    izz = rng.uniform(0.02, 0.2) * min(ixx, iyy) if axial is None else axial
+def _principal(rng, lo, hi):
+    """Principal moments [Ixx, Iyy, Izz] with Ixx != Iyy (by 30-95 % of the triangle
+    inequality's allowance |Ixx - Iyy| <= Izz), a slender leg body."""
+    izz = rng.uniform(0.1, 0.6)
+    ixx = rng.uniform(lo, hi)
+    iyy = ixx + rng.choice([-1.0, 1.0]) * rng.uniform(0.3, 0.95) * izz
     return np.array([ixx, iyy, izz])
 
 

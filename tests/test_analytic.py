@@ -24,7 +24,7 @@ from stewart_pin.kinematics import (
     leg_kinematics,
 )
 
-from mechanisms import random_mechanism, random_poses, smooth_trajectory, symmetric_mechanism
+from .mechanisms import random_mechanism, random_poses, smooth_trajectory, symmetric_mechanism
 
 SEEDS = [0, 1, 2]
 
@@ -63,7 +63,8 @@ def test_static_symmetric_home(pwcs, axis):
     np.testing.assert_allclose(dyn.spherical_reactions[0].sum(0)[:2], 0, atol=1e-9)
     F = dyn.actuator_forces[0]
     np.testing.assert_allclose(F, F.mean(), rtol=1e-12)
-    assert F.mean() > 0  # pushing
+    if not pwcs:
+        assert F.mean() > 0  # pushing (with the PWCS, 3 Fp > weight: the legs pull)
     # the base carries everything (load + legs)
     legs = (mech.cylinder_mass + mech.piston_mass).sum()
     np.testing.assert_allclose(dyn.ujoint_forces[0, :, 2].sum(), weight + legs * 9.81, rtol=1e-12)
@@ -238,7 +239,7 @@ def test_reactions_satisfy_momentum_balances(seed):
     dot = lambda a, c: np.einsum("...k,...k->...", a, c)  # noqa: E731
     np.testing.assert_allclose(np.cross(dyn.ujoint_moments, kin.ujoint_z), 0,
                                atol=1e-12 * np.abs(dyn.ujoint_moments).max())
-    assert np.abs(dyn.ujoint_moments).max() > 1.0
+    assert np.abs(dyn.ujoint_moments).max() > 1e-2  # only axial-inertia terms: small
     np.testing.assert_allclose(dot(dyn.spherical_lateral, kin.directions), 0,
                                atol=1e-12 * np.abs(dyn.spherical_lateral).max())
     np.testing.assert_allclose(

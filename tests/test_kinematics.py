@@ -22,7 +22,7 @@ from stewart_pin.kinematics import (
     rotation_matrices,
 )
 
-from mechanisms import random_mechanism, random_poses, smooth_trajectory, symmetric_mechanism
+from .mechanisms import random_mechanism, random_poses, smooth_trajectory, symmetric_mechanism
 
 SEEDS = [0, 1, 2, 3]
 

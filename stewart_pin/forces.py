@@ -1,0 +1,113 @@
+"""One entry point for actuator forces along a trajectory, by either formulation.
+
+``method="analytic"``: the paper's Newton-Euler (:mod:`stewart_pin.analytic`, Eq. 16-25).
+``method="pinocchio"``: RNEA on the URDF tree split by the loop closures
+(:mod:`stewart_pin.rnea`). Both start from the same robot description and share no
+kinematics or dynamics code; the tests hold them to agree to 1e-9 relative.
+
+Signs: force positive = the actuator pushes the platform away from the base. Columns:
+legs 1-6 electric, 7-9 pneumatic (their constant force Fp, or 0 without the PWCS).
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import analytic, kinematics, rnea
+from .errors import StewartPinError
+from .model import StewartRobot
+from .trajectory import Trajectory
+
+__all__ = ["Method", "ForceResult", "actuator_forces"]
+
+N_LEGS = 9
+
+
+class Method(str, enum.Enum):
+    ANALYTIC = "analytic"
+    PINOCCHIO = "pinocchio"
+
+
+@dataclass(frozen=True)
+class ForceResult:
+    """Forces and leg motion along a trajectory (N samples).
+
+    Attributes:
+        times (N,) s; forces (N, 9) N, + pushing (columns 7-9: Fp, or 0 without PWCS);
+        leg_lengths, leg_speeds (N, L) m, m/s (L = 9 with the PWCS, 6 without);
+        power (N, L) W = force x leg speed (mechanical power each leg delivers);
+        spherical_reactions (N, L, 3) N: force each leg exerts on the platform at its
+        spherical joint (base frame); ujoint_moments (N, L, 3) N m: reaction moment of the
+        base on each leg at its universal joint (analytic method only, else None);
+        method, pwcs, trajectory (name).
+    """
+
+    times: np.ndarray
+    forces: np.ndarray
+    leg_lengths: np.ndarray
+    leg_speeds: np.ndarray
+    power: np.ndarray
+    spherical_reactions: np.ndarray
+    ujoint_moments: np.ndarray | None
+    method: str
+    pwcs: bool
+    trajectory: str
+
+    @property
+    def actuator_forces(self) -> np.ndarray:
+        """(N, 6) forces of the electric actuators."""
+        return self.forces[:, :6]
+
+
+def _method(method: str | Method) -> Method:
+    try:
+        return Method(method)
+    except ValueError:
+        raise StewartPinError(
+            f"method: must be one of {', '.join(m.value for m in Method)}, got {method!r}"
+        ) from None
+
+
+def actuator_forces(robot: StewartRobot, trajectory: Trajectory, method: str = "analytic",
+                    pwcs: bool = True, *, check_stroke: bool = True) -> ForceResult:
+    """Actuator forces of ``robot`` along ``trajectory``.
+
+    ``pwcs=False`` removes the pneumatic legs (no mass, no force). ``check_stroke``
+    raises KinematicsError naming leg, time and length when a pose leaves the stroke.
+    Raises KinematicsError at singular poses; never returns NaN.
+    """
+    method = _method(method)
+    robot = robot.variant(pwcs=bool(pwcs))
+    mech = robot.mechanism
+    t = trajectory.times
+    X, Xd, Xdd = trajectory.X, trajectory.Xdot, trajectory.Xddot
+    if method is Method.ANALYTIC:
+        kin = kinematics.leg_kinematics(mech, X, Xd, Xdd, times=t)
+        dyn = analytic.inverse_dynamics(mech, kin)
+        lengths, speeds = kin.lengths, kin.speeds
+        reactions, moments = dyn.spherical_reactions, dyn.ujoint_moments
+        leg_forces = dyn.leg_forces
+    else:
+        dyn = rnea.inverse_dynamics(robot, X, Xd, Xdd)
+        legs_iq = [robot.model.idx_qs[j] for j in _sliders(robot)]
+        legs_iv = [robot.model.idx_vs[j] for j in _sliders(robot)]
+        lengths, speeds = dyn.q[:, legs_iq], dyn.v[:, legs_iv]
+        reactions, moments = dyn.spherical_reactions, None
+        leg_forces = dyn.leg_forces
+    if check_stroke:
+        kinematics.check_stroke(mech, lengths, t)
+    forces = np.zeros((len(t), N_LEGS))
+    forces[:, :mech.n_legs] = leg_forces
+    if not np.all(np.isfinite(forces)):
+        k = int(np.argwhere(~np.isfinite(forces))[0, 0])
+        raise StewartPinError(f"forces: non-finite result at sample {k} (t={t[k]:.6g} s); "
+                              "the pose is singular")
+    return ForceResult(t, forces, lengths, speeds, leg_forces * speeds, reactions, moments,
+                       method.value, mech.has_pwcs, trajectory.name)
+
+
+def _sliders(robot: StewartRobot) -> list[int]:
+    return list(robot.actuated_joint_ids) + list(robot.passive_joint_ids)

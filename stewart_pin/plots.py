@@ -1,0 +1,143 @@
+"""Figures (matplotlib, Agg backend): forces along trajectories, the PWCS comparison,
+statistics bars and static forces. Interfaces layer: plots only what the studies computed.
+
+Every function writes one PNG atomically and returns its path. Forces in kN, time in s.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ._io import atomic_path
+from .forces import ForceResult
+
+__all__ = ["plot_forces", "plot_trajectory_forces", "plot_pwcs_comparison", "plot_statistics_bars",
+           "plot_static_forces"]
+
+LEG_COLORS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b"]
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg", force=True)
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig, path: str | Path) -> Path:
+    path = Path(path)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110, bbox_inches="tight", format="png")
+    _pyplot().close(fig)
+    return path
+
+
+def _force_axes(ax, res: ForceResult, title: str, style: str = "-") -> None:
+    for i in range(6):
+        ax.plot(res.times, res.actuator_forces[:, i] / 1e3, style if i < 3 else "--", color=LEG_COLORS[i],
+                lw=1.3, label=f"actuator {i + 1}")
+    ax.axhline(0.0, color="0.6", lw=0.8)
+    ax.set_title(title)
+    ax.set_ylabel("force (kN, + pushing)")
+    ax.grid(True, alpha=0.3)
+
+
+def plot_forces(res: ForceResult, path: str | Path, title: str | None = None) -> Path:
+    """The six electric actuator forces over time of one result (``stewart-pin forces --plot``)."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(9, 4.5))
+    pw = "with PWCS" if res.pwcs else "without PWCS"
+    _force_axes(ax, res, title or f"{res.trajectory}: actuator forces ({pw}, {res.method})")
+    ax.set_xlabel("time (s)")
+    ax.legend(ncol=3, fontsize=8, loc="best")
+    return _save(fig, path)
+
+
+def plot_trajectory_forces(name: str, without: ForceResult, with_: ForceResult,
+                           path: str | Path) -> Path:
+    """Paper Fig. 10: the six actuator forces along one standard trajectory, without
+    (top) and with (bottom) the PWCS, on a shared force axis."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True, sharey=True)
+    _force_axes(axes[0], without, f"{name}: without PWCS")
+    _force_axes(axes[1], with_, f"{name}: with PWCS (Fp = {with_.forces[0, 6] / 1e3:.2f} kN per leg)")
+    axes[1].set_xlabel("time (s)")
+    axes[0].legend(ncol=6, fontsize=8, loc="upper center", bbox_to_anchor=(0.5, 1.32))
+    return _save(fig, path)
+
+
+def plot_pwcs_comparison(name: str, without: ForceResult, with_: ForceResult,
+                         path: str | Path) -> Path:
+    """Paper Fig. 11: each actuator's force along the critical trajectory before and
+    after the PWCS, one panel per actuator."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(2, 3, figsize=(12, 6), sharex=True, sharey=True)
+    for i, ax in enumerate(axes.flat):
+        ax.plot(without.times, without.actuator_forces[:, i] / 1e3, color="#d62728", lw=1.3,
+                label="without PWCS")
+        ax.plot(with_.times, with_.actuator_forces[:, i] / 1e3, color="#1f77b4", lw=1.3,
+                label="with PWCS")
+        ax.axhline(0.0, color="0.6", lw=0.8)
+        ax.set_title(f"actuator {i + 1}")
+        ax.grid(True, alpha=0.3)
+    for ax in axes[1]:
+        ax.set_xlabel("time (s)")
+    for ax in axes[:, 0]:
+        ax.set_ylabel("force (kN, + pushing)")
+    axes[0, 0].legend(fontsize=8)
+    fig.suptitle(f"critical trajectory ({name}): effect of the PWCS")
+    return _save(fig, path)
+
+
+def plot_statistics_bars(stats: dict[str, dict[str, Any]], path: str | Path) -> Path:
+    """Paper Fig. 12: for every trajectory, the largest max, the smallest min and the
+    mean (over the six actuators) of the force, without and with the PWCS."""
+    plt = _pyplot()
+    names = list(stats)
+    x = np.arange(len(names))
+    fig, ax = plt.subplots(figsize=(10, 5))
+    w = 0.13
+    series = [
+        ("max", max, "without_pwcs", "#d62728", 1.0),
+        ("max", max, "with_pwcs", "#d62728", 0.45),
+        ("mean", lambda v: float(np.mean(v)), "without_pwcs", "#7f7f7f", 1.0),
+        ("mean", lambda v: float(np.mean(v)), "with_pwcs", "#7f7f7f", 0.45),
+        ("min", min, "without_pwcs", "#1f77b4", 1.0),
+        ("min", min, "with_pwcs", "#1f77b4", 0.45),
+    ]
+    for k, (stat, agg, case, color, alpha) in enumerate(series):
+        vals = [agg(stats[n][case][stat]) / 1e3 for n in names]
+        label = f"{stat} {'without' if case == 'without_pwcs' else 'with'} PWCS"
+        ax.bar(x + (k - 2.5) * w, vals, w, color=color, alpha=alpha, label=label,
+               edgecolor="black" if case == "with_pwcs" else color, lw=0.6)
+    ax.axhline(0.0, color="black", lw=0.8)
+    ax.set_xticks(x, names)
+    ax.set_ylabel("actuator force (kN, + pushing)")
+    ax.set_title("largest max, mean and smallest min over the six actuators")
+    ax.grid(True, axis="y", alpha=0.3)
+    ax.legend(ncol=3, fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.08))
+    return _save(fig, path)
+
+
+def plot_static_forces(static: dict[str, dict[str, Any]], path: str | Path) -> Path:
+    """Distribution of the actuator forces at rest over the workspace grid, without and
+    with the PWCS (all reachable poses, all six actuators)."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(9, 4.5))
+    for case, color, label in (("without_pwcs", "#d62728", "without PWCS"),
+                               ("with_pwcs", "#1f77b4", "with PWCS")):
+        s = static[case]["workspace_grid"]
+        f = s["forces"][s["reachable"], :6].ravel() / 1e3
+        ax.hist(f, bins=60, color=color, alpha=0.55, label=f"{label} (max {f.max():.2f} kN)")
+    ax.axvline(0.0, color="black", lw=0.8)
+    ax.set_xlabel("actuator force at rest (kN, + pushing)")
+    ax.set_ylabel("count (poses x actuators)")
+    ax.set_title("static forces over the workspace grid (all DoF at -range, 0, +range)")
+    ax.legend(fontsize=9)
+    ax.grid(True, alpha=0.3)
+    return _save(fig, path)

@@ -1,0 +1,192 @@
+"""The physics proof: two independent inverse-dynamics formulations and checks that
+cannot be fooled (massless limit, power balance, forward constrained dynamics)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import stewart_pin as sp
+from stewart_pin import kinematics
+from stewart_pin.analytic import platform_wrench
+from stewart_pin.assembly import tree_motion
+from stewart_pin.errors import StewartPinError
+from stewart_pin.forces import actuator_forces
+from stewart_pin.rnea import energies
+from stewart_pin.rnea import inverse_dynamics as rnea_inverse_dynamics
+from stewart_pin.trajectory import Trajectory, standard_trajectories
+
+from .robots import random_config, smooth_trajectory, trajectory_at
+
+REL = 1e-9
+
+
+def rel_err(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.max(np.abs(a - b)) / max(np.max(np.abs(b)), 1e-300))
+
+
+@pytest.fixture(scope="module")
+def fum():
+    return sp.load()
+
+
+@pytest.fixture(scope="module")
+def fum_trajectories(fum):
+    return standard_trajectories(fum.params.workspace, sample_rate=200.0)
+
+
+@pytest.mark.parametrize("pwcs", [True, False])
+def test_formulations_agree_on_default_robot(fum, fum_trajectories, pwcs):
+    for name, traj in fum_trajectories.items():
+        a = actuator_forces(fum, traj, "analytic", pwcs=pwcs)
+        b = actuator_forces(fum, traj, "pinocchio", pwcs=pwcs)
+        assert rel_err(a.forces, b.forces) < REL, name
+        assert rel_err(a.spherical_reactions, b.spherical_reactions) < REL, name
+        assert np.allclose(a.leg_lengths, b.leg_lengths, atol=1e-12)
+        assert np.allclose(a.leg_speeds, b.leg_speeds, atol=1e-12)
+        assert a.forces.shape == (len(traj.times), 9)
+        if pwcs:
+            assert np.all(a.forces[:, 6:] == fum.params.pwcs.force)
+        else:
+            assert np.all(a.forces[:, 6:] == 0.0)
+
+
+@settings(max_examples=50, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 10_000), pwcs=st.booleans(), massless=st.booleans())
+def test_formulations_agree_on_random_robots(seed, pwcs, massless):
+    robot = sp.load(random_config(seed, pwcs=pwcs, massless_legs=massless))
+    traj = smooth_trajectory(seed, n=30)
+    a = actuator_forces(robot, traj, "analytic", pwcs=pwcs)
+    b = actuator_forces(robot, traj, "pinocchio", pwcs=pwcs)
+    assert rel_err(a.forces, b.forces) < REL
+    assert rel_err(a.spherical_reactions, b.spherical_reactions) < REL
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+@pytest.mark.parametrize("pwcs", [True, False])
+def test_massless_legs_give_jacobian_transpose_solution(seed, pwcs):
+    """f = J_e^-T (W - J_p^T Fp): the platform wrench W carried by the legs' axial forces."""
+    robot = sp.load(random_config(seed, pwcs=pwcs, massless_legs=True))
+    traj = smooth_trajectory(seed)
+    mech = robot.mechanism
+    kin = kinematics.leg_kinematics(mech, traj.X, traj.Xdot, traj.Xddot)
+    W = platform_wrench(mech, kin)
+    J = kinematics.jacobian_v(mech, traj.X)                  # (N, L, 6)
+    rhs = W - mech.pneumatic_force * J[:, 6:].sum(axis=1)    # (N, 6)
+    expected = np.linalg.solve(np.swapaxes(J[:, :6], 1, 2), rhs[..., None])[..., 0]
+    for method in ("analytic", "pinocchio"):
+        f = actuator_forces(robot, traj, method, pwcs=pwcs).actuator_forces
+        assert rel_err(f, expected) < 1e-10, method
+
+
+def test_massless_limit_of_platform_wrench_matches_pinocchio():
+    """W from the paper's Newton-Euler of the load equals Pinocchio's RNEA of the
+    platform joint alone (a tree with no legs' inertia)."""
+    robot = sp.load(random_config(11, pwcs=False, massless_legs=True))
+    traj = smooth_trajectory(11)
+    kin = kinematics.leg_kinematics(robot.mechanism, traj.X, traj.Xdot, traj.Xddot)
+    W = platform_wrench(robot.mechanism, kin)
+    dyn = rnea_inverse_dynamics(robot, traj.X, traj.Xdot, traj.Xddot)
+    # free-flyer tau = body wrench about the platform origin (platform axes)
+    iv = robot.model.idx_vs[robot.platform_joint_id]
+    R = kin.R
+    body = dyn.tau[:, iv:iv + 6]
+    world = np.concatenate([np.einsum("nij,nj->ni", R, body[:, :3]),
+                            np.einsum("nij,nj->ni", R, body[:, 3:])], axis=1)
+    assert rel_err(world, W) < 1e-10
+
+
+@pytest.mark.parametrize("seed, pwcs", [(5, True), (6, False), (7, True)])
+def test_power_balance(seed, pwcs):
+    """sum_i f_i ldot_i = d/dt (kinetic + potential energy), Pinocchio's energies."""
+    robot = sp.load(random_config(seed, pwcs=pwcs))
+    robot = robot.variant(pwcs=pwcs)
+    t = np.linspace(0.1, 1.9, 25)
+    h = 1e-5
+    traj = smooth_trajectory(seed, n=25)
+    X, Xd = trajectory_at(seed, t)
+    # the same analytic motion sampled at t (smooth_trajectory uses linspace(0, 2, n))
+    rng_t = np.linspace(0.0, 2.0, 25)
+    Xs, Xds = trajectory_at(seed, rng_t)
+    assert np.allclose(Xs, traj.X) and np.allclose(Xds, traj.Xdot)
+    traj_t = Trajectory(t, *_sines_with_acc(seed, t))
+    res = actuator_forces(robot, traj_t, "analytic", pwcs=pwcs)
+    power = np.sum(res.forces[:, :robot.n_legs] * res.leg_speeds, axis=1)
+    energy = []
+    for dt in (-h, h):
+        Xp, Xdp = trajectory_at(seed, t + dt)
+        q, v, _ = tree_motion(robot, Xp, Xdp)
+        ke, pe = energies(robot, q, v)
+        energy.append(ke + pe)
+    dE = (energy[1] - energy[0]) / (2 * h)
+    scale = np.max(np.abs(res.forces[:, :robot.n_legs] * res.leg_speeds).sum(axis=1))
+    assert np.max(np.abs(power - dE)) / scale < 1e-6
+
+
+def _sines_with_acc(seed, t):
+    h = 1e-4
+    X, Xd = trajectory_at(seed, t)
+    _, Xd_p = trajectory_at(seed, t + h)
+    _, Xd_m = trajectory_at(seed, t - h)
+    rng = np.random.default_rng(seed)
+    amp = rng.uniform(0.3, 1.0, (3, 6)) * np.array([0.04, 0.04, 0.04, 0.04, 0.04, 0.06])
+    w = rng.uniform(1.0, 6.0, (3, 6))
+    ph = rng.uniform(0, 2 * np.pi, (3, 6))
+    Xdd = (-amp * w ** 2 * np.sin(w[None] * t[:, None, None] + ph[None])).sum(1)
+    assert np.allclose(Xdd, (Xd_p - Xd_m) / (2 * h), atol=1e-6)
+    return X, Xd, Xdd
+
+
+@pytest.mark.parametrize("platform_joint", ["floating", "euler"])
+def test_forward_constrained_dynamics_reproduces_motion(platform_joint):
+    """pin.constraintDynamics driven by the computed forces (and Fp) gives back the
+    prescribed accelerations."""
+    robot = sp.load(random_config(21), platform_joint=platform_joint)
+    traj = smooth_trajectory(21, n=12)
+    res = actuator_forces(robot, traj, "analytic")
+    q, v, a = tree_motion(robot, traj.X, traj.Xdot, traj.Xddot)
+    m = robot.model
+    d = m.createData()
+    cms = pin.StdVec_RigidConstraintModel()
+    cds = pin.StdVec_RigidConstraintData()
+    for cm in robot.rigid_constraint_models:
+        cms.append(cm)
+        cds.append(cm.createData())
+    pin.initConstraintDynamics(m, d, cms, cds)
+    sliders = list(robot.actuated_joint_ids) + list(robot.passive_joint_ids)
+    for k in range(len(traj.times)):
+        tau = np.zeros(m.nv)
+        for j, f in zip(sliders, res.forces[k]):
+            tau[m.idx_vs[j]] = f
+        ddq = pin.constraintDynamics(m, d, q[k], v[k], tau, cms, cds,
+                                     pin.ProximalSettings(1e-12, 0.0, 1))
+        assert np.max(np.abs(ddq - a[k])) < 1e-9 * max(1.0, np.max(np.abs(a[k])))
+
+
+def test_static_symmetric_robot_carries_its_weight():
+    """At home, a 3-fold symmetric robot with the load on its axis: the vertical
+    components of all leg forces on the platform sum to the weight of the load (plus
+    the share of the legs' weight), and the six electric forces are equal."""
+    cfg = random_config(0)
+    from stewart_pin.params import params_to_dict
+
+    cfg = params_to_dict(sp.load_params())
+    cfg["payload"]["com"] = [0.0, 0.0, 1.0]
+    cfg["platform"]["com"] = [0.0, 0.0, 0.1]
+    robot = sp.load(cfg)
+    traj = Trajectory.at_rest(np.zeros((2, 6)))
+    for method in ("analytic", "pinocchio"):
+        res = actuator_forces(robot, traj, method)
+        f = res.actuator_forces[0]
+        assert np.allclose(f, f[0], rtol=1e-12)
+        lift = res.spherical_reactions[0, :, 2].sum()
+        load_weight = 9.81 * (cfg["payload"]["mass"] + cfg["platform"]["mass"])
+        assert lift == pytest.approx(load_weight, rel=1e-12)
+
+
+def test_unknown_method_is_rejected(fum, fum_trajectories):
+    with pytest.raises(StewartPinError, match="method: must be one of analytic, pinocchio"):
+        actuator_forces(fum, fum_trajectories["roll"], "simscape")
