@@ -27,7 +27,7 @@ import numpy as np
 
 from .errors import KinematicsError
 from .geometry import Mechanism
-from .kinematics import LegKinematics, _aos, _cross, _dot, _pl, _soa
+from .kinematics import LegKinematics, _aos, _cross, _dot, _pl, _scratch, _soa
 
 __all__ = [
     "AnalyticDynamics",
@@ -102,18 +102,16 @@ def platform_wrench(mech: Mechanism, kin: LegKinematics, external_wrench=None) -
     _check(mech, kin)
     load = mech.load
     m = float(load.mass)
-    R = kin.R
-    Om, Omd = kin.Omega.T, kin.Omegadot.T  # (3, N)
-    rt = np.matmul(R, load.com).T
+    Rt = np.ascontiguousarray(kin.R.transpose(1, 2, 0))  # (3, 3, N): Rt[i, j] = R_ij
+    Om = np.ascontiguousarray(kin.Omega.T)  # (3, N)
+    Omd = np.ascontiguousarray(kin.Omegadot.T)
+    rt = np.einsum("ijn,j->in", Rt, load.com)
     at = _cross(Omd, rt)
     at += _cross(Om, _cross(Om, rt))
     at += kin.Pddot.T
     # I_t w = R I (R^T w), evaluated in the moving frame
-    Rt = R.transpose(1, 2, 0)  # (3, 3, N): Rt[i, j] = R_ij
-    Ob = np.einsum("ijn,in->jn", Rt, Om)
-    Obd = np.einsum("ijn,in->jn", Rt, Omd)
-    IOm = np.einsum("ijn,jk,kn->in", Rt, load.inertia, Ob)
-    IOmd = np.einsum("ijn,jk,kn->in", Rt, load.inertia, Obd)
+    IOm = np.einsum("ijn,jn->in", Rt, load.inertia @ np.einsum("ijn,in->jn", Rt, Om))
+    IOmd = np.einsum("ijn,jn->in", Rt, load.inertia @ np.einsum("ijn,in->jn", Rt, Omd))
     Wt = np.empty((6, kin.n_samples))
     np.multiply(m, at - mech.gravity[:, None], out=Wt[:3])
     _cross(rt, Wt[:3], out=Wt[3:])
@@ -157,6 +155,11 @@ def inverse_dynamics(mech: Mechanism, kin: LegKinematics, external_wrench=None) 
 
     (a batched 6x6 solve). Eq. 25: ``F_i = f_i + h_i`` for the electric legs.
 
+    Implementation: Eq. 17-19 are evaluated in closed form in the leg frame (see the
+    code comments): ``N . n = t3`` so ``M_B = (t3 / b) z``, and
+    ``F^l_M = (t2 e_x - (t1 + (t3 / b) a) y + K - (K . n) n) / l``; the tests check the
+    result against Eq. 16 with momenta differentiated numerically.
+
     Finally the base reaction from Newton of the whole leg:
     ``F_B = m_c a_c + m_p a_p - (m_c + m_p) G - F_M`` with ``F_M = -(f n + G)``.
 
@@ -166,69 +169,96 @@ def inverse_dynamics(mech: Mechanism, kin: LegKinematics, external_wrench=None) 
     """
     _check(mech, kin)
     Ns, L = kin.n_samples, kin.n_legs
-    g = mech.gravity.reshape(3, 1, 1)
-    col = lambda v: v[:, None]  # noqa: E731  per-leg (L,) -> (L, 1)
-    n = _soa(kin.directions)
-    nd = _soa(kin.ndot)
-    ndd = _soa(kin.nddot)
-    x = _soa(kin.ujoint_x)
-    y = _soa(kin.ujoint_y)
-    z = _soa(kin.ujoint_z)
-    rs = _soa(kin.arms)
-    l, ld, ldd = kin.lengths.T, kin.speeds.T, kin.accelerations.T  # (L, N)
-    a, b = kin.n_dot_x.T, kin.n_dot_z.T
-    wx, wy, wxd, wyd = kin.wx.T, kin.wy.T, kin.wxdot.T, kin.wydot.T
-
+    gv = mech.gravity
+    col = lambda v: np.asarray(v, dtype=float)[:, None]  # noqa: E731  per leg (L,) -> (L, 1)
+    n, nd, ndd, y, z, rs = (_soa(v) for v in (kin.directions, kin.ndot, kin.nddot,
+                                               kin.ujoint_y, kin.ujoint_z, kin.arms))
+    l, ld, ldd, a, b, wx, wy, wxd, wyd = (v.T for v in (
+        kin.lengths, kin.speeds, kin.accelerations, kin.n_dot_x, kin.n_dot_z,
+        kin.wx, kin.wy, kin.wxdot, kin.wydot))
     mc, cc, mp = col(mech.cylinder_mass), col(mech.cylinder_com), col(mech.piston_mass)
-    dp = l - col(mech.piston_com)  # distance of the piston com from u
-    I1, I2, I3 = (mech.cylinder_inertia + mech.piston_inertia).T[:, :, None]
+    I1, I2, I3 = (col(v) for v in (mech.cylinder_inertia + mech.piston_inertia).T)
 
-    # com accelerations
-    ac = cc * ndd
-    ap = ldd * n
-    ap += (2.0 * ld) * nd
-    ap += dp * ndd
+    # one buffer for the outputs, reused scratch for the temporaries (fewer page faults)
+    out = np.empty((15, L, Ns))
+    sph, lat, MB, FB = (out[3 * j:3 * j + 3] for j in range(4))
+    h, F, f = out[12], out[13], out[14]
+    ws = _scratch("inverse_dynamics", (18, L, Ns))
+    ex, K = ws[0:3], ws[3:6]
+    J = ws[6:12]  # J_V^T rows [n; R s' x n], layout [row, leg, sample]
+    dp, wxwy, t1, t2, t3, mu = (ws[12 + j] for j in range(6))
+    tmp = _scratch("id_tmp", (L, Ns))
+    tv = _scratch("id_tv", (3, L, Ns))
 
-    # Eq. 19 in the leg frame (e_x, y, n): Euler's equations of the two bodies
-    wxwy = wx * wy
-    p, q, r = wx * b, wy, wx * a
-    a1 = wxd * b - wxwy * a
-    a3 = wxd * a + wxwy * b
-    t1 = I1 * a1 + (I3 - I2) * (q * r)
-    t2 = I2 * wyd + (I1 - I3) * (r * p)
-    t3 = I3 * a3 + (I2 - I1) * (p * q)
-    ex = _cross(y, n)
-    acg = ac - g
-    apg = ap - g
-    K = (mc * cc) * acg
-    K += (mp * dp) * apg
-    Nv = _cross(n, K)
-    Nv += t1 * ex
-    Nv += t2 * y
-    Nv += t3 * n
+    # Eq. 19 in the leg frame (e_x, y, n), e_x = y x n, for I = I_c + I_p:
+    #   omega = (wx b, wy, wx a), alpha = (wxdot b - wx wy a, wydot, wxdot a + wx wy b);
+    #   Euler's equations tau = I alpha + omega x I omega then read
+    #   t1 = I1 wxdot b + (I3 - I2 - I1) wx wy a,  t2 = I2 wydot + (I1 - I3) wx^2 a b,
+    #   t3 = I3 wxdot a + (I3 + I2 - I1) wx wy b.
+    np.subtract(l, col(mech.piston_com), out=dp)  # piston com from u
+    np.multiply(wx, wy, out=wxwy)
+    np.multiply(wxd, b, out=t1)
+    t1 *= I1
+    np.multiply(wxwy, a, out=tmp)
+    tmp *= I3 - I2 - I1
+    t1 += tmp
+    np.multiply(wx, wx, out=t2)
+    t2 *= a
+    t2 *= b
+    t2 *= I1 - I3
+    np.multiply(wyd, I2, out=tmp)
+    t2 += tmp
+    np.multiply(wxd, a, out=t3)
+    t3 *= I3
+    np.multiply(wxwy, b, out=tmp)
+    tmp *= I3 + I2 - I1
+    t3 += tmp
+    _cross(y, n, out=ex)
+    # com terms: K = m_c c_c (a_c - G) + m_p (l - c_p)(a_p - G), N = tau + n x K with
+    # a_c = c_c nddot, a_p = lddot n + 2 ldot ndot + (l - c_p) nddot
+    np.multiply(ldd, n, out=FB)  # FB holds m_p (a_p - G) for now
+    np.multiply(2.0, ld, out=tmp)
+    np.multiply(tmp, nd, out=tv)
+    FB += tv
+    np.multiply(dp, ndd, out=tv)
+    FB += tv
+    FB -= gv[:, None, None]
+    FB *= mp
+    np.multiply(mc * cc * cc, ndd, out=K)
+    K -= (mc * cc) * gv[:, None, None]
+    # h = m_p (a_p - G) . n (Eq. 20)
+    _dot(FB, n, out=h)
+    np.multiply(dp, FB, out=tv)
+    K += tv
+    # Eq. 17: M_B = ((N . n) / (n . z)) z, and N . n = t3 (e_x, y and n x K are normal to n)
+    np.divide(t3, b, out=mu)
+    np.multiply(mu, z, out=MB)
+    # Eq. 18: F^l_M = (1/l) (N - M_B) x n, expanded with e_x x n = -y, y x n = e_x,
+    #   z x n = a y, (n x K) x n = K - (K.n) n:
+    #   F^l_M = (t2 e_x - (t1 + mu a) y + K - (K.n) n) / l.   lat = G = -F^l_M.
+    _dot(K, n, out=tmp)
+    np.multiply(tmp, n, out=lat)
+    np.subtract(lat, K, out=lat)
+    np.multiply(t2, ex, out=tv)
+    lat -= tv
+    np.multiply(mu, a, out=tmp)
+    t1 += tmp
+    np.multiply(t1, y, out=tv)
+    lat += tv
+    np.divide(1.0, l, out=tmp)
+    lat *= tmp
 
-    # Eq. 17-18
-    mu = _dot(Nv, n) / b
-    MB = mu * z
-    Fl = _cross(Nv - MB, n)
-    Fl *= 1.0 / l
-    # Eq. 20: f = F_i - h
-    h = mp * _dot(apg, n)
-
-    # platform: lateral reactions G = -F^l_M act on the load
-    J = np.empty((6, L, Ns))  # J_V^T, internal layout [row, leg, sample]
+    # platform (Eq. 21-24): J_V(1..6)^T f_(1..6) = W - sum [G; R s' x G] - J_V(7..9)^T f_(7..9)
     J[:3] = n
     _cross(rs, n, out=J[3:])
-    # W - sum_i [G_i; R s'_i x G_i] = W + sum_i [F^l_i; R s'_i x F^l_i]
     W = platform_wrench(mech, kin, external_wrench)
     rhs = W.T.copy()  # (6, N)
-    rhs[:3] += Fl.sum(axis=1)
-    rhs[3:] += _cross(rs, Fl).sum(axis=1)
-    F = np.empty((L, Ns))
+    rhs[:3] -= lat.sum(axis=1)
+    rhs[3:] -= _cross(rs, lat, out=tv).sum(axis=1)
     if L > 6:
-        fp = mech.pneumatic_force - h[6:]
-        rhs -= np.einsum("rln,ln->rn", J[:, 6:], fp)
         F[6:] = mech.pneumatic_force
+        fp = F[6:] - h[6:]
+        rhs -= np.einsum("rln,ln->rn", J[:, 6:], fp)
     A = J[:, :6].transpose(2, 0, 1)  # (N, 6, 6) = J_V(1..6)^T per sample
     try:
         fe = np.linalg.solve(A, rhs.T[..., None])[..., 0]
@@ -238,21 +268,24 @@ def inverse_dynamics(mech: Mechanism, kin: LegKinematics, external_wrench=None) 
         raise KinematicsError(
             f"inverse dynamics: the electric legs' Jacobian is singular at sample {k}"
         ) from None
+    # Eq. 25: F_i = f_i + h_i
     F[:6] = fe.T
     F[:6] += h[:6]
-    f = F - h  # axial force of each leg on the platform
+    np.subtract(F, h, out=f)  # axial force of each leg on the platform
 
-    sph = f * n
-    sph -= Fl
-    FB = mc * acg
-    FB += mp * apg
-    FB += sph  # - F_M = + (f n + G)
+    np.multiply(f, n, out=sph)
+    sph += lat
+    # whole-leg Newton: F_B = m_c a_c + m_p a_p - (m_c + m_p) G - F_M, F_M = -sph
+    np.multiply(mc * cc, ndd, out=tv)
+    FB += tv
+    FB -= mc * gv[:, None, None]
+    FB += sph
     return AnalyticDynamics(
         actuator_forces=np.ascontiguousarray(F[:6].T),
         leg_forces=F.T,
         spherical_reactions=_aos(sph),
         spherical_axial=f.T,
-        spherical_lateral=_aos(-Fl),
+        spherical_lateral=_aos(lat),
         ujoint_moments=_aos(MB),
         ujoint_forces=_aos(FB),
         piston_axial_inertia=h.T,

@@ -26,7 +26,10 @@ Conventions (SI, radians):
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import NamedTuple
+
+import threading
 
 import numpy as np
 
@@ -92,25 +95,47 @@ def _check_times(times, n: int) -> None:
         raise KinematicsError(f"times: must have {n} entries (one per sample), got {np.shape(times)}")
 
 
+_local = threading.local()
+
+
+def _scratch(name: str, shape: tuple[int, ...]) -> np.ndarray:
+    """A per-thread scratch array, reused between calls (never handed to the caller).
+
+    Large fresh temporaries are mapped and page-faulted by the allocator on every call,
+    which costs more than the arithmetic at these sizes; reusing them keeps the kernels
+    near their arithmetic speed.
+    """
+    pool = getattr(_local, "pool", None)
+    if pool is None or len(pool) > 64:
+        pool = _local.pool = {}
+    key = (name, shape)
+    arr = pool.get(key)
+    if arr is None:
+        arr = pool[key] = np.empty(shape)
+    return arr
+
+
 def _cross(a: np.ndarray, b: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
     """Cross product of component-first vectors (3, ...), broadcasting the rest."""
     shape = np.broadcast_shapes(a.shape, b.shape)
     if out is None:
         out = np.empty(shape)
-    np.multiply(a[1], b[2], out=out[0])
-    out[0] -= a[2] * b[1]
-    np.multiply(a[2], b[0], out=out[1])
-    out[1] -= a[0] * b[2]
-    np.multiply(a[0], b[1], out=out[2])
-    out[2] -= a[1] * b[0]
+    t = _scratch("cross", shape[1:])
+    for i, j, k in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
+        np.multiply(a[j], b[k], out=out[i])
+        np.multiply(a[k], b[j], out=t)
+        out[i] -= t
     return out
 
 
-def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+def _dot(a: np.ndarray, b: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
     """Dot product of component-first vectors (3, ...)."""
-    out = a[0] * b[0]
-    out += a[1] * b[1]
-    out += a[2] * b[2]
+    out = np.multiply(a[0], b[0], out=out)
+    t = _scratch("dot", out.shape)
+    np.multiply(a[1], b[1], out=t)
+    out += t
+    np.multiply(a[2], b[2], out=t)
+    out += t
     return out
 
 
@@ -314,14 +339,18 @@ class LegKinematics:
       ``wxdot = -(lambda . y) / (l b)``, ``wydot = (lambda . x) / (l b)``.
       ``nddot = (qddot - lddot n - 2 ldot ndot) / l = alpha x n + omega x ndot``.
 
-    Fields:
+    Fields (stored):
         P, Pdot, Pddot, R, Omega, Omegadot: platform motion (:class:`PlatformMotion`).
-        arms: ``R s'_i``. joint_positions/velocities/accelerations: ``q, qdot, qddot``.
-        vectors: ``l_vec``; lengths ``l``; directions ``n``; speeds ``ldot``;
-        accelerations ``lddot``; ndot, nddot: derivatives of ``n``.
+        arms: ``R s'_i``; lengths ``l``; directions ``n``; speeds ``ldot``;
+        accelerations ``lddot``; ndot, nddot: first and second derivatives of ``n``.
         ujoint_x, ujoint_y, ujoint_z: the U-joint frame; n_dot_x ``a``, n_dot_z ``b``.
-        omega, alpha: leg angular velocity/acceleration; wx, wy, wxdot, wydot their
-        components; lam: the lambda vector above.
+        wx, wy, wxdot, wydot: the U-joint rates.
+
+    Derived on first access (cached; exact identities of the stored fields):
+        vectors ``l n``; joint_positions ``q = P + R s'``; joint_velocities
+        ``qdot = ldot n + l ndot``; joint_accelerations
+        ``qddot = lddot n + 2 ldot ndot + l nddot``; omega ``wx x + wy y``; alpha
+        ``wxdot x + wydot y + wx wy z``; lam: the lambda vector above.
     """
 
     P: np.ndarray
@@ -331,10 +360,6 @@ class LegKinematics:
     Omega: np.ndarray
     Omegadot: np.ndarray
     arms: np.ndarray
-    joint_positions: np.ndarray
-    joint_velocities: np.ndarray
-    joint_accelerations: np.ndarray
-    vectors: np.ndarray
     lengths: np.ndarray
     directions: np.ndarray
     speeds: np.ndarray
@@ -346,13 +371,10 @@ class LegKinematics:
     ujoint_z: np.ndarray
     n_dot_x: np.ndarray
     n_dot_z: np.ndarray
-    omega: np.ndarray
-    alpha: np.ndarray
     wx: np.ndarray
     wy: np.ndarray
     wxdot: np.ndarray
     wydot: np.ndarray
-    lam: np.ndarray
 
     @property
     def n_samples(self) -> int:
@@ -365,6 +387,39 @@ class LegKinematics:
     @property
     def platform(self) -> PlatformMotion:
         return PlatformMotion(self.P, self.Pdot, self.Pddot, self.R, self.Omega, self.Omegadot)
+
+    # derived fields (cached_property writes the instance __dict__, frozen is respected)
+    @cached_property
+    def vectors(self) -> np.ndarray:
+        return self.lengths[..., None] * self.directions
+
+    @cached_property
+    def joint_positions(self) -> np.ndarray:
+        return self.P[:, None, :] + self.arms
+
+    @cached_property
+    def joint_velocities(self) -> np.ndarray:
+        return self.speeds[..., None] * self.directions + self.lengths[..., None] * self.ndot
+
+    @cached_property
+    def joint_accelerations(self) -> np.ndarray:
+        l, ld, ldd = (v[..., None] for v in (self.lengths, self.speeds, self.accelerations))
+        return ldd * self.directions + 2.0 * ld * self.ndot + l * self.nddot
+
+    @cached_property
+    def omega(self) -> np.ndarray:
+        return self.wx[..., None] * self.ujoint_x + self.wy[..., None] * self.ujoint_y
+
+    @cached_property
+    def alpha(self) -> np.ndarray:
+        return (self.wxdot[..., None] * self.ujoint_x + self.wydot[..., None] * self.ujoint_y
+                + (self.wx * self.wy)[..., None] * self.ujoint_z)
+
+    @cached_property
+    def lam(self) -> np.ndarray:
+        wxwy_a = (self.wx * self.wy * self.n_dot_x)[..., None]
+        inner = self.nddot - np.cross(self.omega, self.ndot) - wxwy_a * self.ujoint_y
+        return self.lengths[..., None] * inner
 
 
 def leg_kinematics(
@@ -383,69 +438,105 @@ def leg_kinematics(
     Xdd = _optional(Xddot, X, "Xddot")
     _check_times(times, X.shape[0])
     pm = _platform_motion(mech.zh, X, Xd, Xdd)
-    P, Pd, Pdd, R, Om, Omd = pm
+    N, L = X.shape[0], mech.n_legs
+    # one buffer for all outputs: a single allocation that the allocator recycles
+    # between calls (many separate fresh arrays cost more in page faults than in maths)
+    nv = len(_VECTOR_FIELDS)
+    buf = np.empty((3 * nv + len(_SCALAR_FIELDS), L, N))
+    o = {k: buf[3 * j:3 * j + 3] for j, k in enumerate(_VECTOR_FIELDS)}
+    o.update({k: buf[3 * nv + j] for j, k in enumerate(_SCALAR_FIELDS)})
+    _leg_core(mech, pm, o, singular_tol, times)
+    xb = np.broadcast_to(_pl(mech.ujoint_axes), (3, L, N))
+    return LegKinematics(*pm, ujoint_x=_aos(xb), **{k: _aos(v) for k, v in o.items()})
 
-    rs, lv, l, n = _legs(mech, P, R)
-    q = lv + _pl(mech.base_joints)
-    Om_ = _ps(Om)
-    Omd_ = _ps(Omd)
 
-    # velocity (Eq. 3-5)
-    qd = _cross(Om_, rs)
-    qd += _ps(Pd)
-    ld = _dot(qd, n)
-    vperp = qd - ld * n
-    inv_l = 1.0 / l
-    nd = vperp * inv_l
+_VECTOR_FIELDS = ("arms", "directions", "ndot", "nddot", "ujoint_y", "ujoint_z")
+_SCALAR_FIELDS = ("lengths", "speeds", "accelerations", "n_dot_x", "n_dot_z",
+                  "wx", "wy", "wxdot", "wydot")
 
-    # universal-joint frame
+
+def _leg_core(mech: Mechanism, pm: PlatformMotion, o: dict, singular_tol: float, times) -> None:
+    """Leg kinematics written into the (3, L, N) / (L, N) buffers ``o`` (see
+    :class:`LegKinematics` for the equations)."""
+    P, Pd, Pdd, Om, Omd = (_ps(v) for v in (pm.P, pm.Pdot, pm.Pddot, pm.Omega, pm.Omegadot))
+    u = _pl(mech.base_joints)
     x = _pl(mech.ujoint_axes)  # (3, L, 1)
-    c = _cross(n, x)
-    b = np.sqrt(_dot(c, c))  # = n . z
+    rs, n, nd, ndd, y, z = (o[k] for k in _VECTOR_FIELDS)
+    l, ld, ldd, a, b, wx, wy, wxd, wyd = (o[k] for k in _SCALAR_FIELDS)
+
+    # Eq. 1-2
+    np.matmul(mech.platform_joints, np.ascontiguousarray(pm.R.transpose(1, 2, 0)), out=rs)
+    shape = rs.shape
+    lv = np.add(rs, P, out=_scratch("lv", shape))
+    lv -= u
+    np.sqrt(_dot(lv, lv), out=l)
+    if np.any(~(l >= 1e-12)):
+        i, k = np.argwhere(~(l >= 1e-12))[0]
+        raise KinematicsError(f"leg {i + 1} at {_where(k, times)} has zero length")
+    inv_l = 1.0 / l
+    np.multiply(lv, inv_l, out=n)
+
+    # velocity (Eq. 3-5): qdot = Pdot + Omega x R s'; ndot = (qdot - ldot n) / l
+    qd = _cross(Om, rs, out=_scratch("qd", shape))
+    qdd = _cross(Om, qd, out=_scratch("qdd", shape))  # Omega x (Omega x R s'), before +Pdot
+    qd += Pd
+    _dot(qd, n, out=ld)
+    np.multiply(ld, n, out=nd)
+    np.subtract(qd, nd, out=nd)
+    nd *= inv_l
+
+    # universal-joint frame: y = n x x / |n x x|, z = x x y, b = n.z = |n x x|
+    _cross(n, x, out=y)
+    np.sqrt(_dot(y, y), out=b)
     if np.any(~(b >= singular_tol)):
-        k, i = np.argwhere(~(b.T >= singular_tol))[0]
+        i, k = np.argwhere(~(b >= singular_tol))[0]
         raise KinematicsError(
             f"leg {i + 1} at {_where(k, times)} is at a universal-joint singularity "
             f"(leg nearly parallel to the base-fixed U axis: n.z = {b[i, k]:.3g} < {singular_tol:g})"
         )
-    y = c / b
-    z = _cross(x, y)
-    a = _dot(n, x)
-    inv_lb = inv_l / b
+    inv_b = 1.0 / b
+    y *= inv_b
+    _cross(x, y, out=z)
+    _dot(n, x, out=a)
 
-    # Eq. 9-11
-    wx = -_dot(qd, y) * inv_lb  # n . y = 0
-    wy = _dot(vperp, x) * inv_lb
-    om = wx * x + wy * y
+    # Eq. 9-11 (qdot - ldot n = l ndot, n.y = 0): wx = -(ndot.y)/b, wy = (ndot.x)/b
+    _dot(nd, y, out=wx)
+    np.negative(wx, out=wx)
+    wx *= inv_b
+    _dot(nd, x, out=wy)
+    wy *= inv_b
 
     # acceleration (Eq. 8)
-    qdd = _cross(Omd_, rs)
-    qdd += _cross(Om_, _cross(Om_, rs))
-    qdd += _ps(Pdd)
-    ldd = _dot(qdd, n) + l * _dot(nd, nd)
-    two_ld_nd = (2.0 * ld) * nd
-    ndd = (qdd - ldd * n - two_ld_nd) * inv_l
+    tv = _scratch("tv", shape)
+    qdd += _cross(Omd, rs, out=tv)
+    qdd += Pdd
+    _dot(qdd, n, out=ldd)
+    ts = _dot(nd, nd, out=_scratch("ts", l.shape))
+    ts *= l
+    ldd += ts
+    np.multiply(ldd, n, out=ndd)
+    np.subtract(qdd, ndd, out=ndd)
+    np.multiply(2.0, ld, out=ts)
+    np.multiply(ts, nd, out=tv)
+    ndd -= tv
+    ndd *= inv_l
 
-    # Eq. 13-15: lambda and the U-joint angular accelerations
-    wxwy = wx * wy
-    lam = qdd - ldd * n
-    lam -= two_ld_nd
-    lam -= l * _cross(om, nd)
-    lam -= (l * wxwy * a) * y
-    wxd = -_dot(lam, y) * inv_lb
-    wyd = _dot(lam, x) * inv_lb
-    al = wxd * x + wyd * y + wxwy * z
-
-    xb = np.broadcast_to(x, n.shape)
-    return LegKinematics(
-        P=P, Pdot=Pd, Pddot=Pdd, R=R, Omega=Om, Omegadot=Omd,
-        arms=_aos(rs), joint_positions=_aos(q), joint_velocities=_aos(qd),
-        joint_accelerations=_aos(qdd), vectors=_aos(lv), lengths=l.T, directions=_aos(n),
-        speeds=ld.T, accelerations=ldd.T, ndot=_aos(nd), nddot=_aos(ndd),
-        ujoint_x=_aos(xb), ujoint_y=_aos(y), ujoint_z=_aos(z), n_dot_x=a.T, n_dot_z=b.T,
-        omega=_aos(om), alpha=_aos(al), wx=wx.T, wy=wy.T, wxdot=wxd.T, wydot=wyd.T,
-        lam=_aos(lam),
-    )
+    # Eq. 13-15: lambda / l = nddot - omega x ndot - wx wy a y, omega = wx x + wy y
+    lam = _cross(x, nd, out=_scratch("lam", shape))
+    lam *= wx
+    _cross(y, nd, out=tv)
+    tv *= wy
+    lam += tv
+    np.subtract(ndd, lam, out=lam)
+    np.multiply(wx, wy, out=ts)
+    ts *= a
+    np.multiply(ts, y, out=tv)
+    lam -= tv
+    _dot(lam, y, out=wxd)
+    np.negative(wxd, out=wxd)
+    wxd *= inv_b
+    _dot(lam, x, out=wyd)
+    wyd *= inv_b
 
 
 class LegBodyMotion(NamedTuple):
