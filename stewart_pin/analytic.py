@@ -22,6 +22,7 @@ frame ``(e_x, y, n)``, ``e_x = y x n``; both rotate with the leg angular velocit
 from __future__ import annotations
 
 from dataclasses import dataclass
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -33,6 +34,7 @@ __all__ = [
     "AnalyticDynamics",
     "inverse_dynamics",
     "platform_wrench",
+    "leg_wrenches",
     "kinetic_energy",
     "potential_energy",
 ]
@@ -124,50 +126,10 @@ def platform_wrench(mech: Mechanism, kin: LegKinematics, external_wrench=None) -
     return W
 
 
-def inverse_dynamics(mech: Mechanism, kin: LegKinematics, external_wrench=None) -> AnalyticDynamics:
-    """Actuator forces and joint reactions by the paper's Newton-Euler method.
-
-    Per leg (G gravity, ``I = I_c + I_p``, all about/through the U centre ``u``):
-
-    - Eq. 19: ``N = I alpha + omega x I omega + m_c r_c x a_c + m_p r_p x a_p
-      - m_c r_c x G - m_p r_p x G``. Evaluated in the leg frame ``(e_x, y, n)``, where
-      ``omega = (wx b, wy, wx a)`` and ``alpha = (wxdot b - wx wy a, wydot, wxdot a +
-      wx wy b)`` (``a = n.x``, ``b = n.z``), with Euler's equations; the com terms are
-      ``n x [m_c c_c (a_c - G) + m_p (l - c_p)(a_p - G)]``.
-    - Eq. 16: ``M_B + l n x F_M = N`` (whole leg, moments about the fixed point ``u``).
-    - Eq. 17: ``n . M_B = N . n`` and ``M_B || z``  =>  ``M_B = ((N . n) / (n . z)) z``.
-    - Eq. 18: ``n x F^l_M = (N - M_B) / l``  =>  ``F^l_M = (1/l) (N - M_B) x n``: with
-      ``F^l_M`` the lateral force *from the platform on the leg* the paper's sign is right
-      (``n x ((V x n)) = V`` for ``V`` normal to ``n``; ``(N - M_B) . n = 0``).
-    - Eq. 20 along ``n``: ``F_i + F^a_M + m_p G . n = m_p a_p . n`` (the wall support
-      ``F_S`` is normal to the axis), i.e. ``f = -F^a_M = F_i - h`` with
-      ``h = m_p (a_p - G) . n``.
-
-    Platform (Eq. 21-22) with all L legs acting on it by ``f_i n_i + G_i``
-    (``G_i = -F^l_M,i``):
-
-        sum_i [n_i; R s'_i x n_i] f_i + sum_i [G_i; R s'_i x G_i] = W
-
-    with ``W`` = :func:`platform_wrench` (inertia, gravity, external wrench). Eq. 23-24:
-    the pneumatic ``f_i = Fp - h_i`` are known, so per sample
-
-        J_V(1..6)^T f_(1..6) = W - sum_(all i) [G_i; R s'_i x G_i] - J_V(7..9)^T f_(7..9)
-
-    (a batched 6x6 solve). Eq. 25: ``F_i = f_i + h_i`` for the electric legs.
-
-    Implementation: Eq. 17-19 are evaluated in closed form in the leg frame (see the
-    code comments): ``N . n = t3`` so ``M_B = (t3 / b) z``, and
-    ``F^l_M = (t2 e_x - (t1 + (t3 / b) a) y + K - (K . n) n) / l``; the tests check the
-    result against Eq. 16 with momenta differentiated numerically.
-
-    Finally the base reaction from Newton of the whole leg:
-    ``F_B = m_c a_c + m_p a_p - (m_c + m_p) G - F_M`` with ``F_M = -(f n + G)``.
-
-    ``external_wrench``: force and moment about the platform origin applied on the load
-    (base frame), (6,) or (N, 6). Raises :class:`KinematicsError` when the electric
-    Jacobian is singular or shapes mismatch.
-    """
-    _check(mech, kin)
+def _leg_terms(mech: Mechanism, kin: LegKinematics) -> SimpleNamespace:
+    """Eq. 16-20 for every leg (independent of the other legs and of the load): fills
+    the output buffer with G = -F^l_M (``lat``), M_B, h and m_p (a_p - G) (in ``FB``).
+    Internal layout (3, L, N)."""
     Ns, L = kin.n_samples, kin.n_legs
     gv = mech.gravity
     col = lambda v: np.asarray(v, dtype=float)[:, None]  # noqa: E731  per leg (L,) -> (L, 1)
@@ -247,6 +209,80 @@ def inverse_dynamics(mech: Mechanism, kin: LegKinematics, external_wrench=None) 
     lat += tv
     np.divide(1.0, l, out=tmp)
     lat *= tmp
+
+    return SimpleNamespace(out=out, sph=sph, lat=lat, MB=MB, FB=FB, h=h, F=F, f=f, J=J,
+                           n=n, rs=rs, ndd=ndd, mc=mc, cc=cc, gv=gv, tv=tv, L=L, Ns=Ns)
+
+
+def leg_wrenches(mech: Mechanism, kin: LegKinematics, force) -> np.ndarray:
+    """Wrench (N, L, 6) each leg exerts on the platform when its actuator force is the
+    known ``force`` (N, + pushing; a scalar or one per leg), the inertia of its own
+    bodies included: ``[s_i; R s'_i x s_i]`` with ``s_i = (force_i - h_i) n_i + G_i`` the
+    spherical reaction (Eq. 18, 20), moment about the platform origin, base frame.
+
+    ``mech``/``kin`` may hold any number of legs (e.g. only pneumatic ones). The platform
+    equation (Eq. 21-24) is linear in these wrenches, so legs of known force change the
+    electric forces by ``-J_V(1..6)^-T sum_i w_i`` (used by :mod:`stewart_pin.pwcs_eval`).
+    """
+    _check(mech, kin)
+    t = _leg_terms(mech, kin)
+    force = np.broadcast_to(np.asarray(force, dtype=float), (t.L,))[:, None]
+    np.subtract(force, t.h, out=t.f)
+    np.multiply(t.f, t.n, out=t.sph)
+    t.sph += t.lat
+    w = np.empty((t.Ns, t.L, 6))
+    w[..., :3] = _aos(t.sph)
+    w[..., 3:] = _aos(_cross(t.rs, t.sph, out=t.tv))
+    return w
+
+
+def inverse_dynamics(mech: Mechanism, kin: LegKinematics, external_wrench=None) -> AnalyticDynamics:
+    """Actuator forces and joint reactions by the paper's Newton-Euler method.
+
+    Per leg (G gravity, ``I = I_c + I_p``, all about/through the U centre ``u``):
+
+    - Eq. 19: ``N = I alpha + omega x I omega + m_c r_c x a_c + m_p r_p x a_p
+      - m_c r_c x G - m_p r_p x G``. Evaluated in the leg frame ``(e_x, y, n)``, where
+      ``omega = (wx b, wy, wx a)`` and ``alpha = (wxdot b - wx wy a, wydot, wxdot a +
+      wx wy b)`` (``a = n.x``, ``b = n.z``), with Euler's equations; the com terms are
+      ``n x [m_c c_c (a_c - G) + m_p (l - c_p)(a_p - G)]``.
+    - Eq. 16: ``M_B + l n x F_M = N`` (whole leg, moments about the fixed point ``u``).
+    - Eq. 17: ``n . M_B = N . n`` and ``M_B || z``  =>  ``M_B = ((N . n) / (n . z)) z``.
+    - Eq. 18: ``n x F^l_M = (N - M_B) / l``  =>  ``F^l_M = (1/l) (N - M_B) x n``: with
+      ``F^l_M`` the lateral force *from the platform on the leg* the paper's sign is right
+      (``n x ((V x n)) = V`` for ``V`` normal to ``n``; ``(N - M_B) . n = 0``).
+    - Eq. 20 along ``n``: ``F_i + F^a_M + m_p G . n = m_p a_p . n`` (the wall support
+      ``F_S`` is normal to the axis), i.e. ``f = -F^a_M = F_i - h`` with
+      ``h = m_p (a_p - G) . n``.
+
+    Platform (Eq. 21-22) with all L legs acting on it by ``f_i n_i + G_i``
+    (``G_i = -F^l_M,i``):
+
+        sum_i [n_i; R s'_i x n_i] f_i + sum_i [G_i; R s'_i x G_i] = W
+
+    with ``W`` = :func:`platform_wrench` (inertia, gravity, external wrench). Eq. 23-24:
+    the pneumatic ``f_i = Fp - h_i`` are known, so per sample
+
+        J_V(1..6)^T f_(1..6) = W - sum_(all i) [G_i; R s'_i x G_i] - J_V(7..9)^T f_(7..9)
+
+    (a batched 6x6 solve). Eq. 25: ``F_i = f_i + h_i`` for the electric legs.
+
+    Implementation: Eq. 17-19 are evaluated in closed form in the leg frame (see the
+    code comments): ``N . n = t3`` so ``M_B = (t3 / b) z``, and
+    ``F^l_M = (t2 e_x - (t1 + (t3 / b) a) y + K - (K . n) n) / l``; the tests check the
+    result against Eq. 16 with momenta differentiated numerically.
+
+    Finally the base reaction from Newton of the whole leg:
+    ``F_B = m_c a_c + m_p a_p - (m_c + m_p) G - F_M`` with ``F_M = -(f n + G)``.
+
+    ``external_wrench``: force and moment about the platform origin applied on the load
+    (base frame), (6,) or (N, 6). Raises :class:`KinematicsError` when the electric
+    Jacobian is singular or shapes mismatch.
+    """
+    _check(mech, kin)
+    t = _leg_terms(mech, kin)
+    out, sph, lat, MB, FB, h, F, f, J = t.out, t.sph, t.lat, t.MB, t.FB, t.h, t.F, t.f, t.J
+    n, rs, ndd, mc, cc, gv, tv, L = t.n, t.rs, t.ndd, t.mc, t.cc, t.gv, t.tv, t.L
 
     # platform (Eq. 21-24): J_V(1..6)^T f_(1..6) = W - sum [G; R s' x G] - J_V(7..9)^T f_(7..9)
     J[:3] = n

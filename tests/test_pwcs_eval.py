@@ -1,0 +1,49 @@
+"""The fast PWCS evaluator: its shortcut pneumatic legs equal the re-validated ones,
+and its forces equal a from-scratch evaluation (new config, new load(), both methods)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import stewart_pin as sp
+from stewart_pin.forces import actuator_forces
+from stewart_pin.pwcs_eval import PwcsEvaluator, candidate_params
+from stewart_pin.trajectory import standard_trajectories
+
+
+@pytest.fixture(scope="module")
+def setup():
+    robot = sp.load()
+    trajs = standard_trajectories(robot.params.workspace, sample_rate=100.0)
+    return robot, [trajs["roll"], trajs["heave"]]
+
+
+def test_shortcut_legs_equal_revalidated_legs(setup):
+    robot, trajs = setup
+    ev = PwcsEvaluator(robot, trajs)
+    for rb, rp, th in [(1.2, 0.45, None), (1.7, 1.35, 0.7), (1.45, 0.9, 2.0)]:
+        fast = ev._pneumatic_legs(rb, rp, th)
+        ref = ev.pneumatic_mechanism(rb, rp, 12000.0, th)
+        for name in ("base_joints", "platform_joints", "ujoint_axes", "cylinder_mass", "piston_inertia"):
+            assert np.allclose(getattr(fast, name), getattr(ref, name), atol=1e-15), name
+
+
+def test_evaluator_equals_from_scratch(setup):
+    robot, trajs = setup
+    ev = PwcsEvaluator(robot, trajs)
+    rng = np.random.default_rng(4)
+    cands = np.column_stack([rng.uniform(1.2, 1.7, 4), rng.uniform(0.45, 1.35, 4),
+                             rng.uniform(1e4, 1.5e4, 4), rng.uniform(0, 2.1, 4)])
+    fast = ev.electric_forces(cands[:, 0], cands[:, 1], cands[:, 2], cands[:, 3])
+    for i, (rb, rp, fp, th) in enumerate(cands):
+        fresh = sp.load(candidate_params(robot.params, rb, rp, fp, th))
+        for k, traj in enumerate(trajs):
+            for method in ("analytic", "pinocchio"):
+                ref = actuator_forces(fresh, traj, method).actuator_forces
+                err = np.max(np.abs(fast[k][i] - ref)) / np.max(np.abs(ref))
+                assert err < 1e-9, (i, traj.name, method, err)
+    base = ev.electric_forces_without_pwcs()
+    for k, traj in enumerate(trajs):
+        ref = actuator_forces(robot, traj, "pinocchio", pwcs=False).actuator_forces
+        assert np.max(np.abs(base[k] - ref)) / np.max(np.abs(ref)) < 1e-9
