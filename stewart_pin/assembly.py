@@ -62,6 +62,31 @@ def tree_legs(robot: StewartRobot) -> TreeLegs:
                     np.array(iq), np.array(iv))
 
 
+def _quaternions(R: np.ndarray) -> np.ndarray:
+    """Unit quaternions (N, 4) as (x, y, z, w) of rotation matrices (N, 3, 3)
+    (Shepperd's method, branch per sample on the largest diagonal term)."""
+    tr = np.trace(R, axis1=1, axis2=2)
+    d = np.stack([tr, R[:, 0, 0], R[:, 1, 1], R[:, 2, 2]], axis=1)
+    k = np.argmax(d, axis=1)
+    q = np.empty((len(R), 4))
+    m = k == 0
+    s = 2.0 * np.sqrt(1.0 + tr[m])
+    q[m] = np.stack([(R[m, 2, 1] - R[m, 1, 2]) / s, (R[m, 0, 2] - R[m, 2, 0]) / s,
+                     (R[m, 1, 0] - R[m, 0, 1]) / s, 0.25 * s], axis=1)
+    for axis in (1, 2, 3):
+        m = k == axis
+        i = axis - 1
+        j, l_ = (i + 1) % 3, (i + 2) % 3
+        s = 2.0 * np.sqrt(1.0 + R[m, i, i] - R[m, j, j] - R[m, l_, l_])
+        qi = np.empty((m.sum(), 4))
+        qi[:, i] = 0.25 * s
+        qi[:, j] = (R[m, j, i] + R[m, i, j]) / s
+        qi[:, l_] = (R[m, l_, i] + R[m, i, l_]) / s
+        qi[:, 3] = (R[m, l_, j] - R[m, j, l_]) / s
+        q[m] = qi
+    return q
+
+
 def _rotations(angles: np.ndarray) -> np.ndarray:
     """R = Rz(psi) Ry(theta) Rx(phi), (N, 3, 3)."""
     phi, th, psi = angles.T
@@ -104,15 +129,14 @@ def platform_state(X, Xdot, Xddot, zh: float):
     return p, R, Xdot[:, :3], omega, Xddot[:, :3], domega
 
 
-def _rot_x(a):
-    c, s = np.cos(a), np.sin(a)
-    R = np.zeros(a.shape + (3, 3))
-    R[..., 0, 0] = 1
-    R[..., 1, 1] = c
-    R[..., 1, 2] = -s
-    R[..., 2, 1] = s
-    R[..., 2, 2] = c
-    return R
+def inv3(A: np.ndarray) -> np.ndarray:
+    """Inverses of stacked 3x3 matrices (..., 3, 3) by the adjugate (much faster than
+    ``np.linalg.solve`` on many tiny systems); callers check the determinant first."""
+    c0 = np.cross(A[..., 1, :], A[..., 2, :])
+    c1 = np.cross(A[..., 2, :], A[..., 0, :])
+    c2 = np.cross(A[..., 0, :], A[..., 1, :])
+    det = np.einsum("...i,...i->...", A[..., 0, :], c0)
+    return np.stack([c0, c1, c2], axis=-1) / det[..., None, None]
 
 
 def tree_motion(robot: StewartRobot, X, Xdot=None, Xddot=None, legs: TreeLegs | None = None):
@@ -140,7 +164,7 @@ def tree_motion(robot: StewartRobot, X, Xdot=None, Xddot=None, legs: TreeLegs | 
             a[:, model.idx_vs[j]] = Xddot[:, k]
     else:
         iq, iv = model.idx_qs[jid], model.idx_vs[jid]
-        quats = np.array([pin.Quaternion(Ri).coeffs() for Ri in R])  # x, y, z, w
+        quats = _quaternions(R)  # x, y, z, w
         q[:, iq:iq + 3] = p
         q[:, iq + 3:iq + 7] = quats
         RT = np.transpose(R, (0, 2, 1))
@@ -152,7 +176,7 @@ def tree_motion(robot: StewartRobot, X, Xdot=None, Xddot=None, legs: TreeLegs | 
         a[:, iv + 3:iv + 6] = np.einsum("nij,nj->ni", RT, dw)
 
     # spherical-joint points and their motion (world), (N, L, 3)
-    rs = np.einsum("nij,lj->nli", R, legs.s_local)
+    rs = np.matmul(legs.s_local, np.swapaxes(R, 1, 2))  # R s' (N, L, 3)
     s = p[:, None, :] + rs
     sd = pd[:, None, :] + np.cross(w[:, None, :], rs)
     sdd = (pdd[:, None, :] + np.cross(dw[:, None, :], rs)
@@ -160,29 +184,30 @@ def tree_motion(robot: StewartRobot, X, Xdot=None, Xddot=None, legs: TreeLegs | 
 
     r = s - legs.u[None]
     length = np.linalg.norm(r, axis=-1)
-    n1 = np.einsum("lji,nlj->nli", legs.F1, r) / length[..., None]  # in F1 coords
+    n1 = np.matmul(np.swapaxes(legs.F1, 1, 2)[None], r[..., None])[..., 0] / length[..., None]  # F1 coords
     q1 = np.arctan2(-n1[..., 1], n1[..., 2])
     b = np.arctan2(n1[..., 0], np.hypot(n1[..., 1], n1[..., 2]))
     q2 = b - legs.beta0[None]
 
     # Jacobian columns in world: a1 x r, a2 x r, n
     a1 = np.broadcast_to(legs.F1[None, :, :, 0], r.shape)
-    a2 = np.einsum("lij,nljk,k->nli", legs.F1, _rot_x(q1), np.array([0.0, 1.0, 0.0]))
+    a2 = np.cos(q1)[..., None] * legs.F1[None, :, :, 1] + np.sin(q1)[..., None] * legs.F1[None, :, :, 2]
     nvec = r / length[..., None]
     J = np.stack([np.cross(a1, r), np.cross(a2, r), nvec], axis=-1)  # (N, L, 3, 3)
-    det = np.linalg.det(J)
+    det = np.einsum("...i,...i->...", J[..., 0], np.cross(J[..., 1], J[..., 2]))
     scale = length ** 2
     bad = np.abs(det) < 1e-9 * scale
     if np.any(bad):
         i, l_ = np.argwhere(bad)[0]
         raise KinematicsError(f"sample {i}: universal joint of leg {l_ + 1} is singular "
                               "(the leg lies in the plane of its two U axes' normal)")
-    qd = np.linalg.solve(J, sd[..., None])[..., 0]
+    Jinv = inv3(J)
+    qd = np.matmul(Jinv, sd[..., None])[..., 0]
     nd = (sd - qd[..., 2:3] * nvec) / length[..., None]
     jdot_qd = (qd[..., 0:1] * np.cross(a1, sd)
                + qd[..., 1:2] * (np.cross(qd[..., 0:1] * np.cross(a1, a2), r) + np.cross(a2, sd))
                + qd[..., 2:3] * nd)
-    qdd = np.linalg.solve(J, (sdd - jdot_qd)[..., None])[..., 0]
+    qdd = np.matmul(Jinv, (sdd - jdot_qd)[..., None])[..., 0]
 
     for k, arr in enumerate((q1, q2, length)):
         q[:, legs.iq[:, k]] = arr

@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from .assembly import TreeLegs, tree_legs, tree_motion
+from .assembly import TreeLegs, _rotations, inv3, tree_legs, tree_motion
 from .model import StewartRobot
 
 __all__ = ["RneaDynamics", "batched_rnea", "closure_forces_batched", "closure_forces_loop",
@@ -107,15 +107,14 @@ def _platform_point_jacobians(robot: StewartRobot, legs: TreeLegs, q: np.ndarray
                ("platform_x", "platform_y", "platform_z", "platform_roll", "platform_pitch", "platform_yaw")]
         return J[..., idx], np.array(idx)
     jid = robot.platform_joint_id
-    iq, iv = model.idx_qs[jid], model.idx_vs[jid]
-    quat = q[:, iq + 3:iq + 7]
-    R = np.array([pin.Quaternion(c[3], c[0], c[1], c[2]).toRotationMatrix() for c in quat])
+    iv = model.idx_vs[jid]
+    R = _rotations(np.atleast_2d(X)[:, 3:])
     s = legs.s_local
     skew = np.zeros((s.shape[0], 3, 3))
     skew[:, 0, 1], skew[:, 0, 2], skew[:, 1, 2] = -s[:, 2], s[:, 1], -s[:, 0]
     skew[:, 1, 0], skew[:, 2, 0], skew[:, 2, 1] = s[:, 2], -s[:, 1], s[:, 0]
     local = np.concatenate([np.broadcast_to(np.eye(3), skew.shape), -skew], axis=-1)  # (L,3,6)
-    J = np.einsum("nij,ljk->nlik", R, local)
+    J = np.matmul(R[:, None], local[None])
     return J, np.arange(iv, iv + 6)
 
 
@@ -138,13 +137,13 @@ def closure_forces_batched(robot: StewartRobot, X: np.ndarray, q: np.ndarray, ta
     Jplat, iv_plat = _platform_point_jacobians(robot, legs, q, X)            # (N, L, 3, 6)
     tau_plat = tau[:, iv_plat]
     # lambda_i = J_leg^-T (tau_leg - e3 f_i) = mu_i - f_i * w_i
-    JlegT = np.swapaxes(Jleg, -1, -2)
-    mu = np.linalg.solve(JlegT, tau_leg[..., None])[..., 0]
-    e3 = np.broadcast_to([0.0, 0.0, 1.0], tau_leg.shape)
-    w = np.linalg.solve(JlegT, e3[..., None])[..., 0]
+    JlegInvT = np.swapaxes(inv3(Jleg), -1, -2)
+    mu = np.matmul(JlegInvT, tau_leg[..., None])[..., 0]
+    w = JlegInvT[..., 2]  # J_leg^-T e3
     # platform rows: tau_plat = -sum_i Jplat_i^T (mu_i - f_i w_i)
-    cols = np.einsum("nlij,nli->nlj", Jplat, w)                              # (N, L, 6)
-    rhs = tau_plat + np.einsum("nlij,nli->nj", Jplat, mu)
+    JplatT = np.swapaxes(Jplat, -1, -2)
+    cols = np.matmul(JplatT, w[..., None])[..., 0]                            # (N, L, 6)
+    rhs = tau_plat + np.matmul(JplatT, mu[..., None])[..., 0].sum(axis=1)
     if n_legs > 6:
         rhs = rhs - fp * cols[:, 6:].sum(axis=1)
     A = np.swapaxes(cols[:, :6], 1, 2)                                       # (N, 6, 6)
