@@ -131,6 +131,61 @@ def _add_method(p: argparse.ArgumentParser) -> None:
                    help="inverse dynamics: the paper's Newton-Euler or Pinocchio RNEA (default analytic)")
 
 
+def _cmd_view(args) -> int:
+    from . import viewer
+    from .model import load
+    from .trajectory import resolve_trajectory
+
+    if args.no_pwcs and args.compare_pwcs:
+        raise StewartPinError("view: --no-pwcs and --compare-pwcs exclude each other")
+    robot = load(args.config, pwcs=False if args.no_pwcs else None)
+    traj = None if args.trajectory is None else resolve_trajectory(
+        args.trajectory, robot.params.workspace, args.sample_rate)
+    vis = viewer._new_viewer(None)
+    try:
+        return _view(args, robot, traj, vis)
+    finally:
+        viewer.close(vis)
+
+
+def _view(args, robot, traj, vis) -> int:
+    import time
+
+    import numpy as np
+
+    from . import viewer
+    from .forces import actuator_forces
+    from .trajectory import Trajectory
+
+    if traj is None:
+        if args.compare_pwcs:
+            rest = Trajectory.at_rest(np.zeros((2, 6)), name="home")
+            vis = viewer.animate(robot, rest, compare_pwcs=True, method=args.method,
+                                 viewer=vis, loop=False)
+        else:
+            rest = Trajectory.at_rest(np.zeros((2, 6)), name="home")
+            res = actuator_forces(robot, rest, args.method, pwcs=robot.has_pwcs)
+            vis = viewer.show(robot, None, res.forces[0], viewer=vis,
+                              reactions=res.spherical_reactions[0])
+    else:
+        vis = viewer.animate(robot, traj, fps=args.fps, compare_pwcs=args.compare_pwcs,
+                             method=args.method, viewer=vis)
+    scene = viewer._scene_of(vis)
+    if args.html:
+        t0 = time.perf_counter()
+        path = viewer.export_html(vis, args.html, hide_controls=args.hide_controls)
+        print(f"{path} ({path.stat().st_size / 1e6:.2f} MB, {time.perf_counter() - t0:.2f} s)")
+        if scene is not None and scene.scale is not None:
+            print(viewer.scale_text(scene.scale))
+        return 0
+    print(f"meshcat viewer: {vis.url()}")
+    if scene is not None and scene.scale is not None:
+        print(viewer.scale_text(scene.scale))
+    print("press Ctrl-C to stop", flush=True)
+    while True:  # KeyboardInterrupt -> main() returns 130
+        time.sleep(3600)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="stewart-pin",
                      description="Kinematics, dynamics and weight-compensation design of "
@@ -173,6 +228,23 @@ def build_parser() -> argparse.ArgumentParser:
                    help="points per DoF of the static workspace grid (default 3: -range, 0, +range)")
     p.add_argument("--out", "-o", required=True, help="output folder")
     p.set_defaults(func=_cmd_study)
+
+    p = sub.add_parser("view", help="meshcat viewer: the machine at home or along a trajectory, "
+                                    "legs coloured by force (offline HTML or live server)")
+    _add_config(p)
+    _add_trajectory_opts(p, required=False)
+    _add_method(p)
+    p.add_argument("--no-pwcs", action="store_true", help="leave the pneumatic legs out")
+    p.add_argument("--compare-pwcs", action="store_true",
+                   help="show the machine with and without the PWCS side by side")
+    p.add_argument("--fps", type=float, default=30.0, help="animation frame rate (default 30)")
+    p.add_argument("--hide-controls", action="store_true",
+                   help="hide meshcat's controls bar in the HTML")
+    out = p.add_mutually_exclusive_group(required=True)
+    out.add_argument("--html", help="write one self-contained offline HTML page")
+    out.add_argument("--serve", action="store_true",
+                     help="start a live meshcat server, print its URL and wait (Ctrl-C stops)")
+    p.set_defaults(func=_cmd_view)
 
     return parser
 

@@ -25,7 +25,6 @@ so it stays under the base. meshcat is imported lazily; without it the functions
 
 from __future__ import annotations
 
-import base64
 import io
 import math
 import os
@@ -48,8 +47,10 @@ __all__ = [
     "ForceScale",
     "show",
     "animate",
+    "close",
     "export_html",
     "render_png",
+    "chromium_path",
     "force_scale",
     "scale_text",
     "DEFAULT_CMAP",
@@ -77,10 +78,14 @@ class ViewerError(StewartPinError):
 
 
 def _meshcat():
+    import warnings
+
     try:
-        import meshcat
-        import meshcat.animation  # noqa: F401
-        import meshcat.geometry  # noqa: F401
+        with warnings.catch_warnings():  # pyzmq's ioloop deprecation, on import
+            warnings.simplefilter("ignore", DeprecationWarning)
+            import meshcat
+            import meshcat.animation  # noqa: F401
+            import meshcat.geometry  # noqa: F401
     except ImportError:
         raise ViewerError("viewer: meshcat is not installed; install it with "
                           "`pip install 'meshcat>=0.3.2,<0.4'`") from None
@@ -161,6 +166,8 @@ class _Scene:
     labels: list[str] = field(default_factory=list)
     duration: float | None = None
     pwcs_note: str = ""
+    animation: Any = None        # the meshcat Animation of animate()
+    fps: float | None = None
 
 
 def _scene_of(vis) -> _Scene | None:
@@ -298,7 +305,7 @@ def _label_object(text: str, width: float, facing: np.ndarray):
     buf = io.BytesIO()
     img.save(buf, format="PNG")
     tex = mg.ImageTexture(image=mg.PngImage(buf.getvalue()))
-    mat = mg.MeshBasicMaterial(map=tex, transparent=True)
+    mat = mg.MeshBasicMaterial(map=tex, transparent=True, side=0)  # front side only
     geom = mg.Box([0.005, width * h_px / w_px, width])
     n = np.array([facing[0], facing[1], 0.0])
     n /= np.linalg.norm(n)
@@ -356,7 +363,8 @@ def _setup_scene(vis, robot: StewartRobot, offsets: Sequence[float]) -> float:
     half_h = 0.5 * (z1 - z0)
     fov = math.radians(75.0) / 2
     aspect = 4.0 / 3.0
-    dist = 1.08 * max(half_h / math.tan(fov), half_w / (aspect * math.tan(fov))) + r
+    dist = (1.0 if len(offsets) == 1 else 1.12) * max(
+        half_h / math.tan(fov), half_w / (aspect * math.tan(fov))) + 0.85 * r
     az = _AZIMUTH if len(offsets) == 1 else math.radians(-12.0)
     off = dist * _view_direction(az)
     vis["/Cameras/default"].set_transform(np.eye(4))
@@ -370,10 +378,29 @@ def _new_viewer(viewer):
     meshcat = _meshcat()
     if viewer is not None:
         return viewer
+    import contextlib
+
     try:
-        return meshcat.Visualizer()
+        with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints its URL
+            return meshcat.Visualizer()
     except Exception as exc:  # zmq server failed to start
         raise ViewerError(f"viewer: cannot start the meshcat server: {exc}") from None
+
+
+def close(vis) -> None:
+    """Stop the meshcat server ``vis`` started (if it started one) and close its socket."""
+    window = vis.window
+    sock = getattr(window, "zmq_socket", None)
+    if sock is not None:
+        sock.close(linger=0)
+    proc = getattr(window, "server_proc", None)
+    if proc is not None and proc.poll() is None:
+        proc.kill()
+        proc.wait()
+    if proc is not None:
+        for stream in (proc.stdout, proc.stderr):
+            if stream is not None:
+                stream.close()
 
 
 def _reset(vis) -> None:
@@ -400,8 +427,18 @@ def _check_forces(forces, n_legs: int) -> np.ndarray:
 
 
 # ------------------------------------------------------------------------------- show
+def _pose_text(X: np.ndarray) -> str:
+    if not np.any(X):
+        return "home"
+    lin = ", ".join(f"{n} {v:+.3g} m" for n, v in zip("xyz", X[:3]) if v)
+    ang = ", ".join(f"{n} {math.degrees(v):+.3g} deg"
+                    for n, v in zip(("roll", "pitch", "yaw"), X[3:]) if v)
+    return ", ".join(p for p in (lin, ang) if p)
+
+
 def show(robot: StewartRobot, pose=None, forces=None, *, viewer=None, arrows: bool = True,
-         reactions=None, scale: ForceScale | None = None, cmap: str = DEFAULT_CMAP):
+         reactions=None, scale: ForceScale | None = None, cmap: str = DEFAULT_CMAP,
+         title: str | None = None):
     """The whole machine assembled at ``pose`` (6,) (default home) in meshcat.
 
     ``forces`` (9,) N (or one per leg): colour each leg tube on a diverging map symmetric
@@ -423,8 +460,7 @@ def show(robot: StewartRobot, pose=None, forces=None, *, viewer=None, arrows: bo
     q = tree_motion(robot, X[None])[0][0]
     m.display(q)
     tubes, anchors, ujoints = m.placements(q[None])
-    scene = _Scene(title=f"{robot.params.name} at pose "
-                         f"[{', '.join(f'{v:.3g}' for v in X)}]",
+    scene = _Scene(title=title or f"{robot.params.name} at {_pose_text(X)}",
                    pwcs_note="with PWCS" if robot.has_pwcs else "without PWCS")
     if f is not None:
         scale = scale or force_scale(f, cmap=cmap)
@@ -483,6 +519,7 @@ def animate(robot: StewartRobot, trajectory, forces=None, *, fps: float = 30,
     Returns the ``meshcat.Visualizer``; the animation lasts the trajectory's duration.
     """
     import meshcat.animation as ma
+    import meshcat.geometry as mg
 
     from .assembly import tree_motion
     from .forces import ForceResult, actuator_forces
@@ -541,14 +578,14 @@ def animate(robot: StewartRobot, trajectory, forces=None, *, fps: float = 30,
                 with anim.at_frame(vis, key[k]) as frame:
                     frame[f"{root}/forces/{name}"].set_transform(tubes[k, i])
             for b in np.unique(bins[:, i]):
-                import meshcat.geometry as mg
-
                 node = leg[f"bin{b:02d}"]
                 node.set_object(mg.Cylinder(2 * tube.halfLength, TUBE_OVERLAY * tube.radius),
                                 mg.MeshLambertMaterial(color=_to_int_color(scale.bin_rgba(b))))
                 node.set_transform(_Y_TO_Z)
                 on = bins[:, i] == b
-                node.set_property("visible", bool(on[0]))
+                # no static "visible" here: three.js only writes a keyframed value when it
+                # differs from the previous one, starting from the state at activation
+                # (visible; the static page activates the animation before any property)
                 change = np.flatnonzero(np.diff(on.astype(int))) + 1
                 for k in sorted({0, len(idx) - 1, *change.tolist()}):
                     with anim.at_frame(vis, key[k]) as frame:
@@ -579,7 +616,8 @@ def animate(robot: StewartRobot, trajectory, forces=None, *, fps: float = 30,
         note = "left: with PWCS | right: without PWCS"
     else:
         note = labels[0]
-    vis.window._stewart_scene = _Scene(scale, title, labels, float(times[-1] - times[0]), note)
+    vis.window._stewart_scene = _Scene(scale, title, labels, float(times[-1] - times[0]), note,
+                                       anim, float(fps))
     return vis
 
 
@@ -599,9 +637,9 @@ function __stewartB64(s) {
 
 
 def _legend_html(scene: _Scene, n_ticks: int = 5) -> str:
-    parts = ['<div id="stewart-legend" style="position:absolute;left:14px;bottom:14px;'
+    parts = ['<div id="stewart-legend" style="position:absolute;left:14px;top:14px;'
              'z-index:10;background:rgba(255,255,255,0.9);border:1px solid #bbb;'
-             'border-radius:6px;padding:8px 12px;font:15px/1.35 sans-serif;color:#222;">']
+             'border-radius:6px;padding:8px 22px;font:15px/1.35 sans-serif;color:#222;">']
     if scene.title:
         parts.append(f'<div style="font-weight:600">{_esc(scene.title)}</div>')
     if scene.pwcs_note:

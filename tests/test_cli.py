@@ -44,3 +44,59 @@ def test_bad_config_value_is_named(tmp_path, capsys):
     assert main(["info", "--config", str(path)]) == 2
     err = capsys.readouterr().err.strip()
     assert err == "stewart-pin info: error: geometry.stroke: must be > 0, got -0.9"
+
+
+def test_trajectory_then_forces_from_csv(tmp_path, capsys):
+    """Named trajectory -> CSV -> forces from that CSV equal forces from the name."""
+    traj_csv = tmp_path / "roll.csv"
+    assert main(["trajectory", "roll", "--sample-rate", "100", "--out", str(traj_csv)]) == 0
+    header = traj_csv.read_text().splitlines()[0]
+    assert header.startswith("t,x,y,z,roll,pitch,yaw,x_dot")
+    out_a = tmp_path / "a.csv"
+    out_b = tmp_path / "b.csv"
+    assert main(["forces", "--trajectory", str(traj_csv), "--out", str(out_a),
+                 "--plot", str(tmp_path / "a.png")]) == 0
+    assert main(["forces", "--trajectory", "roll", "--sample-rate", "100", "--method",
+                 "pinocchio", "--out", str(out_b)]) == 0
+    import numpy as np
+
+    a = np.loadtxt(out_a, delimiter=",", skiprows=1)
+    b = np.loadtxt(out_b, delimiter=",", skiprows=1)
+    assert out_a.read_text().splitlines()[0] == "t," + ",".join(f"f{k}" for k in range(1, 10))
+    assert a.shape == b.shape and a.shape[1] == 10
+    assert np.max(np.abs(a - b)) / np.max(np.abs(b[:, 1:7])) < 1e-9
+    assert (tmp_path / "a.png").stat().st_size > 10_000
+    assert "largest |force|" in capsys.readouterr().out
+
+
+def test_forces_without_pwcs_has_zero_pneumatic_columns(tmp_path):
+    import numpy as np
+
+    out = tmp_path / "f.csv"
+    assert main(["forces", "-t", "heave", "--sample-rate", "50", "--no-pwcs", "--out", str(out)]) == 0
+    f = np.loadtxt(out, delimiter=",", skiprows=1)
+    assert np.all(f[:, 7:] == 0.0) and np.all(f[:, 1:7] > 0)
+
+
+@pytest.mark.parametrize("argv, text", [
+    (["forces", "-t", "loop", "--out", "x.csv"], "is neither a standard trajectory"),
+    (["forces", "-t", "roll", "--method", "simscape", "--out", "x.csv"], "invalid choice: 'simscape'"),
+    (["trajectory", "spin", "--out", "x.csv"], "unknown name 'spin'"),
+    (["trajectory", "roll", "--sample-rate", "-5", "--out", "x.csv"], "sample_rate"),
+])
+def test_forces_and_trajectory_bad_input(argv, text, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert text in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "x.csv").exists()
+
+
+def test_forces_out_of_stroke_names_leg_and_time(tmp_path, capsys):
+    csv = tmp_path / "far.csv"
+    csv.write_text("t,x,y,z,roll,pitch,yaw\n" + "\n".join(
+        f"{k * 0.1},0,0,{0.1 * k},0,0,0" for k in range(10)) + "\n")
+    assert main(["forces", "-t", str(csv), "--out", str(tmp_path / "f.csv")]) == 2
+    err = capsys.readouterr().err
+    assert "leg 1 at t=" in err and "outside the stroke" in err
+    assert not (tmp_path / "f.csv").exists()

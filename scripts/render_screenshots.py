@@ -1,0 +1,71 @@
+"""Render the viewer screenshots of the docs with headless Chromium.
+
+    python scripts/render_screenshots.py [--out docs/figures] [--size 1024x768]
+
+Writes ``robot_home.png`` (the default robot at home, legs coloured by the static forces)
+and ``robot_roll.png`` (+16 deg roll: the pose of the largest actuator force of the roll
+standard trajectory, legs coloured by the forces there, arrows = force of each leg on
+the platform).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+import stewart_pin
+from stewart_pin import viewer
+from stewart_pin.forces import actuator_forces
+from stewart_pin.trajectory import Trajectory, standard_trajectories
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default=str(ROOT / "docs" / "figures"))
+    ap.add_argument("--size", default="1024x768")
+    args = ap.parse_args(argv)
+    size = tuple(int(v) for v in args.size.lower().split("x"))
+    out = Path(args.out)
+
+    robot = stewart_pin.load()
+    home = Trajectory.at_rest(np.zeros((2, 6)), name="home")
+    f_home = actuator_forces(robot, home)
+    roll = standard_trajectories(robot.params.workspace)["roll"]
+    f_roll = actuator_forces(robot, roll)
+    k = int(np.unravel_index(np.argmax(np.abs(f_roll.forces[:, :6])), (len(roll.times), 6))[0])
+    print(f"roll: largest actuator force {np.abs(f_roll.forces[k, :6]).max():.0f} N at "
+          f"t = {roll.times[k]:.3f} s, roll = {np.degrees(roll.X[k, 3]):+.2f} deg")
+    # one colour scale for both pictures
+    scale = viewer.force_scale(f_home.forces[0], f_roll.forces[k])
+
+    vis = None
+    try:
+        with tempfile.TemporaryDirectory() as tmp:
+            shots = [
+                ("robot_home.png", None, f_home, 0, "fum at home (static forces)"),
+                ("robot_roll.png", roll.X[k], f_roll, k,
+                 f"fum at roll {np.degrees(roll.X[k, 3]):+.0f} deg, t = {roll.times[k]:.3f} s "
+                 "of the roll trajectory"),
+            ]
+            for name, pose, res, i, title in shots:
+                vis = viewer.show(robot, pose, res.forces[i], viewer=vis, scale=scale,
+                                  reactions=res.spherical_reactions[i], title=title)
+                html = viewer.export_html(vis, Path(tmp) / (name + ".html"), hide_controls=True)
+                t0 = time.perf_counter()
+                png = viewer.render_png(html, out / name, size=size)
+                print(f"{png} ({time.perf_counter() - t0:.1f} s)")
+    finally:
+        if vis is not None:
+            viewer.close(vis)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

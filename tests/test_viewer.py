@@ -1,0 +1,150 @@
+"""The meshcat viewer: scenes build, the HTML export renders the machine in headless
+Chromium (leg colours from the force map), the animation really moves, the CLI works."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("meshcat")
+
+import stewart_pin
+from stewart_pin import viewer
+from stewart_pin.cli import main
+from stewart_pin.forces import actuator_forces
+from stewart_pin.trajectory import standard_trajectories
+
+needs_chromium = pytest.mark.skipif(viewer.chromium_path() is None,
+                                    reason="chromium is not installed (headless rendering)")
+SIZE = (640, 480)
+ROLL_PEAK_T = 0.765  # s: +16 deg roll, the largest force of the roll trajectory
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return stewart_pin.load()
+
+
+@pytest.fixture(scope="module")
+def roll(robot):
+    return standard_trajectories(robot.params.workspace, sample_rate=100.0)["roll"]
+
+
+@pytest.fixture(scope="module")
+def vis():
+    v = viewer._new_viewer(None)
+    yield v
+    viewer.close(v)
+
+
+def _pixels(png: Path) -> np.ndarray:
+    from PIL import Image
+
+    return np.asarray(Image.open(png).convert("RGB")).astype(int)
+
+
+def _leg_pixels(img: np.ndarray) -> tuple[int, int]:
+    """(push-red, pull-blue) pixel counts: saturated colours of the coolwarm ends (the
+    background is near-white to grey-blue, the plates grey)."""
+    r, g, b = img[..., 0], img[..., 1], img[..., 2]
+    red = (r > 120) & (r - g > 70) & (r - b > 70)
+    blue = (b > 120) & (b - r > 60) & (b - g > 25)
+    return int(red.sum()), int(blue.sum())
+
+
+def test_show_and_animate_build(robot, roll, vis):
+    k = int(np.argmin(np.abs(roll.times - ROLL_PEAK_T)))
+    f = actuator_forces(robot, roll)
+    v = viewer.show(robot, roll.X[k], f.forces[k], viewer=vis,
+                    reactions=f.spherical_reactions[k])
+    assert v is vis
+    scene = viewer._scene_of(vis)
+    assert scene.scale.vmax >= np.abs(f.forces[k]).max()
+    v = viewer.animate(robot, roll, f, viewer=vis, fps=10)
+    scene = viewer._scene_of(vis)
+    keys = [max(t.frames) for clip in scene.animation.clips.values() for t in clip.tracks.values()]
+    assert max(keys) / scene.fps == pytest.approx(roll.duration)   # covers the whole trajectory
+    assert min(min(t.frames) for clip in scene.animation.clips.values()
+               for t in clip.tracks.values()) == 0
+    with pytest.raises(stewart_pin.StewartPinError, match="pose"):
+        viewer.show(robot, [0, 0, 0], viewer=vis)
+
+
+def test_colour_scale_is_symmetric_and_diverging():
+    s = viewer.force_scale(np.array([-3000.0, 12500.0]))
+    assert s.vmax == 15000.0
+    push, zero, pull = s.rgba([15000.0, 0.0, -15000.0])
+    assert push[0] > push[2] and pull[2] > pull[0]       # red push, blue pull
+    assert np.ptp(zero[:3]) < 0.1                         # neutral at zero
+    assert s.bin(0.0) == (s.n_bins - 1) // 2
+    assert "push +15 kN" in viewer.scale_text(s)
+
+
+@needs_chromium
+def test_html_renders_the_machine_and_the_animation_moves(robot, roll, vis, tmp_path):
+    k = int(np.argmin(np.abs(roll.times - ROLL_PEAK_T)))
+    f = actuator_forces(robot, roll)
+    viewer.show(robot, roll.X[k], f.forces[k], viewer=vis, reactions=f.spherical_reactions[k])
+    still = viewer.export_html(vis, tmp_path / "still.html", hide_controls=True)
+    text = still.read_text()
+    assert "stewart-legend" in text and "push" in text and "fetch(\"data:" not in text
+    viewer.animate(robot, roll, f, viewer=vis, fps=15)
+    t0 = viewer.export_html(vis, tmp_path / "t0.html", hide_controls=True, animation_time=0.0)
+    t1 = viewer.export_html(vis, tmp_path / "t1.html", hide_controls=True,
+                            animation_time=ROLL_PEAK_T)
+    jobs = [(still, tmp_path / "still.png"), (t0, tmp_path / "t0.png"), (t1, tmp_path / "t1.png")]
+    with ThreadPoolExecutor(3) as pool:
+        pngs = list(pool.map(lambda a: viewer.render_png(*a, size=SIZE, time_budget_ms=1500), jobs))
+    img_still, img0, img1 = (_pixels(p) for p in pngs)
+    assert img_still.shape == (SIZE[1], SIZE[0], 3)
+    assert img_still.std() > 10                           # not a blank page
+    red, blue = _leg_pixels(img_still)
+    assert red > 500 and blue > 150, (red, blue)          # legs pushing and pulling
+    # the animation path: the same page frozen at two times differs, and at the roll peak
+    # its legs carry the colours of show() at that pose
+    diff = np.abs(img1 - img0).mean()
+    assert diff > 1.0, diff
+    red1, blue1 = _leg_pixels(img1)
+    assert red1 > 500 and blue1 > 150, (red1, blue1)
+    red0, blue0 = _leg_pixels(img0)
+    assert abs(red1 - red0) + abs(blue1 - blue0) > 200
+
+
+def test_cli_view_html_and_bad_trajectory(tmp_path, capsys):
+    out = tmp_path / "home.html"
+    assert main(["view", "--html", str(out)]) == 0
+    assert out.stat().st_size > 100_000 and "stewart-legend" in out.read_text()
+    assert "kN" in capsys.readouterr().out
+    assert main(["view", "--trajectory", "nope", "--html", str(tmp_path / "x.html")]) == 2
+    err = capsys.readouterr().err
+    assert "neither a standard trajectory" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "x.html").exists()
+    assert main(["view", "--no-pwcs", "--compare-pwcs", "--html", str(tmp_path / "y.html")]) == 2
+
+
+def test_cli_serve_prints_url_and_ctrl_c_exits_130():
+    exe = shutil.which("stewart-pin") or str(Path(sys.executable).with_name("stewart-pin"))
+    proc = subprocess.Popen([exe, "view", "--serve"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        line = ""
+        while "press Ctrl-C" not in line:
+            line = proc.stdout.readline()
+            assert line or proc.poll() is None, proc.stderr.read()
+            if line.startswith("meshcat viewer: "):
+                assert line.split(": ", 1)[1].startswith("http://")
+        proc.send_signal(signal.SIGINT)
+        assert proc.wait(timeout=20) == 130
+        assert "Traceback" not in proc.stderr.read()
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
