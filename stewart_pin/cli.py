@@ -75,7 +75,8 @@ def _cmd_forces(args) -> int:
 
     robot = load(args.config)
     traj = _trajectory(args, robot)
-    res = actuator_forces(robot, traj, args.method, pwcs=not args.no_pwcs)
+    res = actuator_forces(robot, traj, args.method, pwcs=not args.no_pwcs,
+                          condition_limit=args.condition_limit)
     header = "t," + ",".join(f"f{k}" for k in range(1, 10))
     with atomic_path(args.out) as tmp:
         np.savetxt(tmp, np.column_stack([res.times, res.forces]), delimiter=",",
@@ -123,6 +124,70 @@ def _cmd_study(args) -> int:
           f"{r['static_max_force']['with_pwcs'] / 1e3:.2f} kN with PWCS")
     print(f"wrote {len(paths)} files to {args.out} (summary.md, results.json, "
           f"{sum(p.suffix == '.png' for p in paths)} figures)")
+    return 0
+
+
+def _add_interpretation(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--interpretation", choices=["critical_leg", "max_over_legs"], default="critical_leg",
+                   help="reading of Fmax/Fave in Eq. 27-28 (default critical_leg)")
+    p.add_argument("--w1", type=float, default=0.5, help="weight of |Fmax/F_N| (default 0.5)")
+    p.add_argument("--w2", type=float, default=0.5, help="weight of |Fave/Fbar_N| (default 0.5)")
+
+
+def _cmd_cost(args) -> int:
+    import json
+
+    from .forces import actuator_forces
+    from .model import load
+    from .optimize import candidate, cost_terms, payload_weight
+    from .trajectory import resolve_trajectory
+
+    base = load(args.config, pwcs=False)
+    params = candidate(base.params, args.rb, args.rp, args.force)
+    robot = load(params)
+    trajs = [resolve_trajectory(t, params.workspace, args.sample_rate) for t in args.trajectory]
+    forces = [actuator_forces(robot, tr, args.method).actuator_forces for tr in trajs]
+    terms = cost_terms(forces, payload_weight(params), args.w1, args.w2, args.interpretation,
+                       names=[tr.name for tr in trajs])
+    terms["design"] = {"rb": args.rb, "rp": args.rp, "force": args.force,
+                       "theta_deg": float(np.degrees(params.pwcs.theta))}
+    terms["method"] = args.method
+    print(json.dumps(terms, indent=2))
+    return 0
+
+
+def _cmd_optimize(args) -> int:
+    from .model import load
+    from .errors import OptimizationError
+    from .optimize import Bounds, optimize_pwcs, write_result
+
+    out = args.out or args.resume
+    if out is None:
+        raise OptimizationError("out: give --out DIR (or --resume DIR to continue there)")
+    bounds = Bounds(rb=tuple(args.bounds_rb), rp=tuple(args.bounds_rp), force=tuple(args.bounds_force))
+    robot = load(args.config)
+    res = optimize_pwcs(robot, args.trajectory, seed=args.seed, pop_size=args.pop,
+                        generations=args.generations, bounds=bounds, interpretation=args.interpretation,
+                        w1=args.w1, w2=args.w2, sample_rate=args.sample_rate, workers=args.workers,
+                        executor=args.executor, scheduler=args.scheduler, checkpoint_dir=out,
+                        resume=args.resume or False, pareto=args.pareto, progress=True)
+    paths = write_result(res, out)
+    b, t = res.best, res.terms
+    print(f"best: Rb = {b['rb']:.4f} m, Rp = {b['rp']:.4f} m, Fp = {b['force']:.1f} N; cost {res.cost:.5f} "
+          f"(Fmax/F_N {t['fmax_ratio']:.4f}, Fave/Fbar_N {t['fave_ratio']:.4f}, critical leg "
+          f"{t['critical_leg']}, {t['worst_trajectory']})")
+    print(f"wrote {', '.join(p.name for p in paths)} to {out}")
+    return 0
+
+
+def _cmd_layout(args) -> int:
+    from .layout import layout_study, write_layout
+    from .model import load
+
+    res = layout_study(load(args.config), theta_steps=args.theta_steps, sample_rate=args.sample_rate)
+    paths = write_layout(res, args.out)
+    print(res["verdict"]["summary"])
+    print(f"wrote {', '.join(p.name for p in paths)} to {args.out}")
     return 0
 
 
@@ -211,6 +276,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-pwcs", action="store_true", help="without the pneumatic legs")
     p.add_argument("--out", "-o", required=True, help="CSV file: t,f1,...,f9 (N, + pushing)")
     p.add_argument("--plot", default=None, help="also write a PNG of the six actuator forces")
+    p.add_argument("--condition-limit", type=float, default=1e6,
+                   help="refuse poses whose electric Jacobian condition number exceeds this (default 1e6)")
     p.set_defaults(func=_cmd_forces)
 
     p = sub.add_parser("trajectory", help="write a standard trajectory as CSV")
@@ -245,6 +312,49 @@ def build_parser() -> argparse.ArgumentParser:
     out.add_argument("--serve", action="store_true",
                      help="start a live meshcat server, print its URL and wait (Ctrl-C stops)")
     p.set_defaults(func=_cmd_view)
+
+    p = sub.add_parser("cost", help="cost of a PWCS design (Eq. 26-28) as JSON")
+    _add_config(p)
+    _add_trajectory_opts(p, many=True)
+    _add_method(p)
+    p.add_argument("--rb", type=float, required=True, help="pneumatic base joint radius Rb (m)")
+    p.add_argument("--rp", type=float, required=True, help="pneumatic platform joint radius Rp (m)")
+    p.add_argument("--force", type=float, required=True, help="pneumatic force Fp (N, pushing)")
+    _add_interpretation(p)
+    p.set_defaults(func=_cmd_cost)
+
+    p = sub.add_parser("optimize", help="GA design of the PWCS (Rb, Rp, Fp), Eq. 26-29")
+    _add_config(p)
+    _add_trajectory_opts(p, required=False, many=True)
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--pop", type=int, default=50, help="population size (default 50)")
+    p.add_argument("--generations", type=int, default=100, help="generations (default 100)")
+    p.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
+    p.add_argument("--executor", choices=["local", "dask"], default="local",
+                   help="where candidate batches run (default local)")
+    p.add_argument("--scheduler", default=None,
+                   help="dask scheduler address (default: a LocalCluster of --workers processes)")
+    _add_interpretation(p)
+    p.add_argument("--bounds-rb", nargs=2, type=float, default=[1.20, 1.70], metavar=("LO", "HI"),
+                   help="Rb bounds, m (default 1.20 1.70)")
+    p.add_argument("--bounds-rp", nargs=2, type=float, default=[0.45, 1.35], metavar=("LO", "HI"),
+                   help="Rp bounds, m (default 0.45 1.35)")
+    p.add_argument("--bounds-force", nargs=2, type=float, default=[10000.0, 15000.0], metavar=("LO", "HI"),
+                   help="Fp bounds, N (default 10000 15000)")
+    p.add_argument("--resume", default=None, metavar="DIR", help="continue the run checkpointed in DIR")
+    p.add_argument("--pareto", action="store_true",
+                   help="also run NSGA-II on (Fmax/F_N, Fave/Fbar_N): pareto.json, pareto.png")
+    p.add_argument("--out", "-o", default=None,
+                   help="output folder (result.json, convergence.png, optimized.toml, checkpoints)")
+    p.set_defaults(func=_cmd_optimize)
+
+    p = sub.add_parser("layout", help="layout study: pneumatic joints rotated by theta (method section 8)")
+    _add_config(p)
+    p.add_argument("--theta-steps", type=int, default=25,
+                   help="number of theta values in [0, 120] deg (default 25)")
+    p.add_argument("--sample-rate", type=float, default=1000.0, help="Hz (default 1000)")
+    p.add_argument("--out", "-o", required=True, help="output folder (layout.json, layout.png)")
+    p.set_defaults(func=_cmd_layout)
 
     return parser
 

@@ -18,6 +18,7 @@ import numpy as np
 
 from . import analytic, kinematics, rnea
 from .errors import StewartPinError
+from .geometry import mechanism
 from .model import StewartRobot
 from .trajectory import Trajectory
 
@@ -72,18 +73,27 @@ def _method(method: str | Method) -> Method:
 
 
 def actuator_forces(robot: StewartRobot, trajectory: Trajectory, method: str = "analytic",
-                    pwcs: bool = True, *, check_stroke: bool = True) -> ForceResult:
+                    pwcs: bool = True, *, check_stroke: bool = True,
+                    condition_limit: float | None = None) -> ForceResult:
     """Actuator forces of ``robot`` along ``trajectory``.
 
     ``pwcs=False`` removes the pneumatic legs (no mass, no force). ``check_stroke``
-    raises KinematicsError naming leg, time and length when a pose leaves the stroke.
-    Raises KinematicsError at singular poses; never returns NaN.
+    raises KinematicsError naming leg, time and length when a pose leaves the stroke;
+    ``condition_limit`` (e.g. 1e6) raises KinematicsError naming the time and the
+    condition number of the electric legs' Jacobian where it is exceeded. Raises
+    KinematicsError at singular poses; never returns NaN.
     """
     method = _method(method)
-    robot = robot.variant(pwcs=bool(pwcs))
-    mech = robot.mechanism
     t = trajectory.times
     X, Xd, Xdd = trajectory.X, trajectory.Xdot, trajectory.Xddot
+    if method is Method.ANALYTIC:  # needs only the description's arrays, not a model
+        mech = robot.mechanism if robot.has_pwcs == bool(pwcs) else mechanism(robot.params, bool(pwcs))
+    else:
+        robot = robot.variant(pwcs=bool(pwcs))
+        mech = robot.mechanism
+    if condition_limit is not None:
+        J = kinematics.jacobian_v(mech, X)[:, :6]
+        kinematics.check_conditioning(kinematics.jacobian_condition(J), t, condition_limit)
     if method is Method.ANALYTIC:
         kin = kinematics.leg_kinematics(mech, X, Xd, Xdd, times=t)
         dyn = analytic.inverse_dynamics(mech, kin)

@@ -190,3 +190,16 @@ def test_static_symmetric_robot_carries_its_weight():
 def test_unknown_method_is_rejected(fum, fum_trajectories):
     with pytest.raises(StewartPinError, match="method: must be one of analytic, pinocchio"):
         actuator_forces(fum, fum_trajectories["roll"], "simscape")
+
+
+def test_near_singular_pose_is_reported_with_time_and_condition_number(fum):
+    """Yaw = 90 deg is the classic singularity of the 6-6 platform."""
+    yaw = np.linspace(0.0, np.pi / 2, 11)
+    X = np.zeros((11, 6))
+    X[:, 5] = yaw
+    traj = Trajectory(np.arange(11) * 0.1, X, np.zeros_like(X), np.zeros_like(X))
+    with pytest.raises(StewartPinError, match=r"ill-conditioned at t=1\.000 s: condition number [0-9.e+]+ exceeds the limit 1e\+06"):
+        actuator_forces(fum, traj, "analytic", check_stroke=False, condition_limit=1e6)
+    ok = actuator_forces(fum, Trajectory(traj.times[:5], X[:5], X[:5] * 0, X[:5] * 0), "analytic",
+                         check_stroke=False, condition_limit=1e6)
+    assert np.all(np.isfinite(ok.forces))
