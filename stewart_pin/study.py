@@ -27,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from .errors import StewartPinError
 from .forces import ForceResult, actuator_forces
 from .kinematics import leg_vectors
 from .model import StewartRobot
@@ -38,6 +39,7 @@ __all__ = ["trajectory_statistics", "static_forces", "StudyResult", "run_study",
 
 STATS = ("max", "min", "mean", "rms", "peak_power", "mean_power", "energy_positive", "energy_net")
 CASES = ("without_pwcs", "with_pwcs")
+TIE_TOLERANCE = 0.005  # trajectories within 0.5 % of the critical one are reported as ties
 
 
 def trajectory_statistics(res: ForceResult) -> dict[str, list[float]]:
@@ -135,11 +137,15 @@ def run_study(robot: StewartRobot, method: str = "analytic", sample_rate: float 
     """Run the whole study on ``robot`` (see the module docstring for definitions)."""
     from tqdm.auto import tqdm
 
+    if isinstance(grid_points, bool) or not isinstance(grid_points, (int, np.integer)) or grid_points < 2:
+        raise StewartPinError(f"grid_points: must be an integer >= 2, got {grid_points!r}")
     t0 = time.perf_counter()
     trajs = standard_trajectories(robot.params.workspace, sample_rate)
     forces: dict[str, dict[str, ForceResult]] = {}
     stats: dict[str, dict[str, Any]] = {}
-    steps = tqdm(total=len(trajs) * 2 + 4, desc="study", unit="step", disable=not progress)
+    # disable=None: tqdm switches itself off when stderr is not a terminal
+    steps = tqdm(total=len(trajs) * 2 + 4, desc="study", unit="step",
+                 disable=None if progress else True, leave=False)
     for name, traj in trajs.items():
         forces[name] = {}
         stats[name] = {}
@@ -177,6 +183,8 @@ def run_study(robot: StewartRobot, method: str = "analytic", sample_rate: float 
         "method": method,
         "critical_trajectory": critical,
         "critical_ranking": ranking,
+        "critical_ties": [row["trajectory"] for row in ranking[1:]
+                          if row["peak_abs_force"] >= (1 - TIE_TOLERANCE) * ranking[0]["peak_abs_force"]],
         "static_max_force": {case: static[case]["workspace_grid"]["max_force"] for case in CASES},
         "static_max_force_trajectory_poses": {
             case: static[case]["trajectory_poses"]["max_force"] for case in CASES},

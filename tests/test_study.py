@@ -1,0 +1,89 @@
+"""The study: its numbers equal direct calls of the dynamics API; results.json has the
+documented shape; the CLI writes every output and nothing partial."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import stewart_pin as sp
+from stewart_pin.cli import main
+from stewart_pin.forces import actuator_forces
+from stewart_pin.study import run_study, study_shape_errors
+from stewart_pin.trajectory import Trajectory, standard_trajectories, workspace_grid
+
+
+@pytest.fixture(scope="module")
+def study():
+    return run_study(sp.load(), sample_rate=100.0)
+
+
+def test_statistics_equal_direct_dynamics_calls(study):
+    robot = sp.load()
+    trajs = standard_trajectories(robot.params.workspace, 100.0)
+    for name, traj in trajs.items():
+        for case, pwcs in (("without_pwcs", False), ("with_pwcs", True)):
+            f = actuator_forces(robot, traj, "pinocchio", pwcs=pwcs).actuator_forces
+            s = study.results["trajectories"][name][case]
+            assert np.allclose(s["max"], f.max(0), rtol=1e-9)
+            assert np.allclose(s["min"], f.min(0), rtol=1e-9)
+            assert np.allclose(s["mean"], f.mean(0), rtol=1e-9, atol=1e-6)
+            assert np.allclose(s["rms"], np.sqrt((f ** 2).mean(0)), rtol=1e-9)
+
+
+def test_critical_trajectory_is_the_largest_absolute_force(study):
+    r = study.results
+    peaks = {n: max(np.abs(t["without_pwcs"]["max"]).max(), np.abs(t["without_pwcs"]["min"]).max())
+             for n, t in r["trajectories"].items()}
+    assert r["critical_trajectory"] == max(peaks, key=peaks.get)
+    assert [row["trajectory"] for row in r["critical_ranking"]] == sorted(peaks, key=lambda n: -peaks[n])
+
+
+def test_static_maximum_equals_direct_call_over_the_grid(study):
+    robot = sp.load()
+    grid = workspace_grid(robot.params.workspace, 3)
+    res = actuator_forces(robot, Trajectory.at_rest(grid), "pinocchio", pwcs=False, check_stroke=False)
+    from stewart_pin.kinematics import leg_vectors
+
+    mech = robot.variant(pwcs=False).mechanism
+    _, lengths, _ = leg_vectors(mech, grid)
+    ok = np.all((lengths >= mech.min_length - 1e-12) & (lengths <= mech.max_length + 1e-12), axis=1)
+    expected = res.actuator_forces[ok].max()
+    assert study.results["static_max_force"]["without_pwcs"] == pytest.approx(expected, rel=1e-9)
+    assert len(grid) == 729
+
+
+def test_results_have_the_documented_shape(study):
+    assert study_shape_errors(study.results) == []
+    bad = json.loads(json.dumps(study.results))
+    del bad["trajectories"]["roll"]["with_pwcs"]["rms"]
+    assert study_shape_errors(bad) == ["trajectories.roll.with_pwcs.rms must be 6 finite numbers"]
+
+
+def test_study_cli_writes_json_summary_and_figures(tmp_path, capsys):
+    out = tmp_path / "study"
+    assert main(["study", "--sample-rate", "100", "--out", str(out)]) == 0
+    results = json.loads((out / "results.json").read_text())
+    assert study_shape_errors(results) == []
+    pngs = sorted(p.name for p in out.glob("*.png"))
+    assert len(pngs) >= 8
+    assert all((out / p).stat().st_size > 20_000 for p in pngs)
+    summary = (out / "summary.md").read_text()
+    assert "Critical trajectory" in summary and "| roll |" in summary
+    assert not [p for p in out.iterdir() if p.name.startswith(".")]
+    assert "critical trajectory" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("argv, text", [
+    (["study", "--grid-points", "1", "--out", "s"], "grid_points: must be an integer >= 2, got 1"),
+    (["study", "--sample-rate", "0", "--out", "s"], "sample_rate"),
+    (["study", "--method", "x", "--out", "s"], "invalid choice"),
+])
+def test_study_bad_input(argv, text, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert text in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "s" / "results.json").exists()
