@@ -1,0 +1,274 @@
+"""PWCS design (Eq. 26-29): fast evaluator == physics, cost terms, GA determinism and
+optimality, checkpoints/resume, bad input, Dask == local, Pareto, CLI."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from stewart_pin import load
+from stewart_pin.cli import main
+from stewart_pin.errors import OptimizationError
+from stewart_pin.forces import actuator_forces
+from stewart_pin.optimize import (Bounds, Interpretation, cost_terms, get_evaluator_api,
+                                  optimize_pwcs, payload_weight, population_costs, write_result)
+from stewart_pin.trajectory import standard_trajectories
+
+RATE = 100.0  # Hz: reduced sample rate keeps the file fast
+COARSE = dict(sample_rate=RATE, pop_size=16, generations=12, report=False)
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return load()
+
+
+@pytest.fixture(scope="module")
+def trajs(robot):
+    return standard_trajectories(robot.params.workspace, RATE)
+
+
+@pytest.fixture(scope="module")
+def evaluator(robot, trajs):
+    Evaluator, _ = get_evaluator_api()
+    return Evaluator(robot, [trajs["roll"], trajs["pitch"]])
+
+
+def _strip(doc: dict) -> dict:
+    doc = dict(doc)
+    doc.pop("timing", None)
+    return doc
+
+
+# ------------------------------------------------------------ evaluator == physics
+def test_evaluator_equals_from_scratch_both_methods(robot, trajs, evaluator):
+    import stewart_pin.pwcs_eval  # noqa: F401  the real evaluator, not the stand-in
+
+    _, candidate_params = get_evaluator_api()
+    rng = np.random.default_rng(7)
+    b = Bounds()
+    X = rng.uniform(b.lower, b.upper, size=(5, 3))
+    theta = rng.uniform(0.0, 2 * np.pi / 3, size=5)
+    fast = evaluator.electric_forces(X[:, 0], X[:, 1], X[:, 2], theta)
+    for m in range(5):
+        cand = load(candidate_params(robot.params, *X[m], theta[m]))
+        for k, name in enumerate(("roll", "pitch")):
+            scale = np.abs(fast[k][m]).max()
+            for method in ("analytic", "pinocchio"):
+                ref = actuator_forces(cand, trajs[name], method).actuator_forces
+                assert np.abs(fast[k][m] - ref).max() <= 1e-9 * scale, (m, name, method)
+
+
+# ------------------------------------------------------------ cost terms by hand
+F_SYN = np.array([[100.0, -50.0, 10.0, 0.0, 0.0, 0.0],
+                  [-300.0, 250.0, 20.0, 0.0, 0.0, 0.0],
+                  [50.0, 260.0, -30.0, 0.0, 0.0, 5.0]])
+
+
+def test_cost_terms_by_hand_critical_leg():
+    # peaks |f|: leg1 300, leg2 260, leg3 30 -> critical leg 1; mean leg1 = -50 -> |.| 50
+    t = cost_terms(F_SYN, 1000.0)
+    assert t["critical_leg"] == 1
+    assert t["fmax"] == pytest.approx(300.0) and t["fave"] == pytest.approx(50.0)
+    assert t["cost"] == pytest.approx(0.5 * 300 / 1000 + 0.5 * 50 / 500)
+    assert t["Fbar_N"] == 500.0
+
+
+def test_cost_terms_by_hand_max_over_legs():
+    # Fmax = 300 (leg 1), Fave = max |mean| = leg 2: (-50 + 250 + 260) / 3 = 153.33
+    t = cost_terms(F_SYN, 1000.0, interpretation="max_over_legs")
+    assert t["fmax"] == pytest.approx(300.0)
+    assert t["fave"] == pytest.approx(460.0 / 3)
+    assert t["cost"] == pytest.approx(0.5 * 0.3 + 0.5 * (460.0 / 3) / 500)
+    t2 = cost_terms(F_SYN, 1000.0, w1=1.0, w2=0.0, interpretation=Interpretation.MAX_OVER_LEGS)
+    assert t2["cost"] == pytest.approx(0.3)
+
+
+def test_cost_worst_case_over_trajectories():
+    t = cost_terms([F_SYN, 2 * F_SYN], 1000.0, names=["a", "b"])
+    assert t["worst_trajectory"] == "b"
+    assert t["cost"] == pytest.approx(2 * cost_terms(F_SYN, 1000.0)["cost"])
+    assert [p["trajectory"] for p in t["per_trajectory"]] == ["a", "b"]
+    pc = population_costs([F_SYN[None], 2 * F_SYN[None]], 1000.0)
+    assert pc["cost"][0] == pytest.approx(t["cost"])
+
+
+def test_cost_rejects_bad_input():
+    with pytest.raises(OptimizationError, match="interpretation"):
+        cost_terms(F_SYN, 1000.0, interpretation="median")
+    with pytest.raises(OptimizationError, match="shape"):
+        cost_terms(np.zeros((3, 5)), 1000.0)
+
+
+# ------------------------------------------------------------ GA
+@pytest.fixture(scope="module")
+def coarse_run(robot, tmp_path_factory):
+    out = tmp_path_factory.mktemp("full")
+    res = optimize_pwcs(robot, ["roll"], seed=3, checkpoint_dir=out, **COARSE)
+    write_result(res, out)
+    return res, out
+
+
+def test_same_seed_same_result(robot, coarse_run):
+    res, _ = coarse_run
+    again = optimize_pwcs(robot, ["roll"], seed=3, **COARSE)
+    assert again.best == res.best and again.history == res.history
+    other = optimize_pwcs(robot, ["roll"], seed=4, **COARSE)
+    assert other.history != res.history
+
+
+def test_ga_optimum_near_grid_plus_local_refinement(robot, trajs, coarse_run):
+    from scipy.optimize import minimize
+
+    Evaluator, _ = get_evaluator_api()
+    ev = Evaluator(robot, [trajs["roll"]])
+    F_N = payload_weight(robot.params)
+    b = Bounds()
+
+    def costs(X):
+        X = np.atleast_2d(X)
+        return population_costs(ev.electric_forces(X[:, 0], X[:, 1], X[:, 2], 0.0), F_N)["cost"]
+
+    axes = [np.linspace(lo, hi, 11) for lo, hi in zip(b.lower, b.upper)]
+    G = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 3)
+    c = np.concatenate([costs(G[i:i + 200]) for i in range(0, len(G), 200)])
+    x0 = G[np.argmin(c)]
+    scale = b.upper - b.lower
+    ref = minimize(lambda u: costs(b.lower + u * scale)[0], (x0 - b.lower) / scale, method="Nelder-Mead",
+                   bounds=[(0, 1)] * 3, options={"xatol": 1e-6, "fatol": 1e-9})
+    best_ref = min(ref.fun, c.min())
+    ga = optimize_pwcs(robot, ["roll"], seed=0, sample_rate=RATE, pop_size=30, generations=40, report=False)
+    assert ga.cost <= best_ref * 1.005, (ga.cost, best_ref)
+    assert ga.cost == pytest.approx(ga.terms["cost"], rel=1e-12)
+
+
+def test_default_trajectory_is_the_critical_one(robot):
+    res = optimize_pwcs(robot, None, seed=1, sample_rate=RATE, pop_size=4, generations=1, report=False)
+    ranking = res.results["critical_ranking"]
+    assert res.results["optimization_trajectories"] == [ranking[0]["trajectory"]]
+    assert ranking[0]["peak_abs_force"] == max(r["peak_abs_force"] for r in ranking)
+
+
+# ------------------------------------------------------------ checkpoints / resume
+def _argv(out, *extra):
+    return ["optimize", "-t", "roll", "--sample-rate", str(RATE), "--seed", "3", "--pop", "16",
+            "--generations", "12", "--out", str(out), *extra]
+
+
+def test_kill_and_resume_gives_the_same_result(robot, coarse_run, tmp_path, capsys):
+    res, full = coarse_run
+
+    def stop_at_5(stage, generation, record):
+        if generation == 5:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        optimize_pwcs(robot, ["roll"], seed=3, checkpoint_dir=tmp_path, callback=stop_at_5, **COARSE)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["checkpoint_ga.pkl"]  # nothing partial
+    header = json.loads((tmp_path / "checkpoint_ga.pkl").read_bytes().split(b"\n")[1])
+    assert header["generation"] == 5
+    # resume to the full 12 generations (neither run computes the six-trajectory report)
+    resumed = optimize_pwcs(robot, ["roll"], seed=3, checkpoint_dir=tmp_path, resume=True, **COARSE)
+    assert resumed.best == res.best and resumed.history == res.history
+    write_result(resumed, tmp_path)
+    a = _strip(json.loads((full / "result.json").read_text()))
+    b = _strip(json.loads((tmp_path / "result.json").read_text()))
+    assert a == b
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
+
+
+def test_resume_cli_and_extend_generations(robot, tmp_path, capsys):
+    assert main(_argv(tmp_path, "--generations", "4")) == 0  # later --generations wins
+    assert main(["optimize", "-t", "roll", "--sample-rate", str(RATE), "--seed", "3", "--pop", "16",
+                 "--generations", "12", "--resume", str(tmp_path)]) == 0
+    direct = optimize_pwcs(robot, ["roll"], seed=3, **{**COARSE, "report": True})
+    got = json.loads((tmp_path / "result.json").read_text())
+    assert got["best"] == direct.best
+    assert got["history"] == direct.results["history"]
+    for name in ("result.json", "convergence.png", "optimized.toml"):
+        assert (tmp_path / name).stat().st_size > 200
+    optimized = load(str(tmp_path / "optimized.toml"))
+    assert optimized.params.pwcs.rb == pytest.approx(direct.best["rb"], rel=1e-12)
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
+
+
+def test_corrupt_or_foreign_checkpoint_is_refused(coarse_run, tmp_path, capsys):
+    _, full = coarse_run
+    blob = bytearray((full / "checkpoint_ga.pkl").read_bytes())
+    blob[-100] ^= 0xFF
+    (tmp_path / "checkpoint_ga.pkl").write_bytes(bytes(blob))
+    assert main(_argv(tmp_path, "--resume", str(tmp_path))) == 2
+    err = capsys.readouterr().err.strip()
+    assert "corrupt" in err and len(err.splitlines()) == 1
+    (tmp_path / "checkpoint_ga.pkl").write_bytes(b"garbage")
+    assert main(_argv(tmp_path, "--resume", str(tmp_path))) == 2
+    assert "not a stewart-pin checkpoint" in capsys.readouterr().err
+    # a valid checkpoint from other settings (seed)
+    (tmp_path / "checkpoint_ga.pkl").write_bytes((full / "checkpoint_ga.pkl").read_bytes())
+    argv = _argv(tmp_path, "--resume", str(tmp_path))
+    argv[argv.index("--seed") + 1] = "9"
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert "different settings (seed)" in err and len(err.splitlines()) == 1
+
+
+@pytest.mark.parametrize("extra, text", [
+    (["--bounds-rb", "1.7", "1.2"], "bounds.rb: lower bound must be < upper bound"),
+    (["--bounds-force", "-100", "15000"], "bounds.force: must be >= 0 N"),
+    (["--pop", "1"], "population: must be an integer >= 2"),
+    (["-t", "nowhere"], "'nowhere' is neither a standard trajectory"),
+    (["--resume", "NOCKPT"], "resume: no checkpoint in"),
+    (["--interpretation", "median"], "invalid choice"),
+])
+def test_bad_input_exits_2_with_one_line(tmp_path, capsys, extra, text):
+    extra = [str(tmp_path / "empty") if e == "NOCKPT" else e for e in extra]
+    assert main(_argv(tmp_path / "out", *extra)) == 2
+    err = capsys.readouterr().err.strip()
+    assert text in err, err
+    assert len(err.splitlines()) == 1 and "Traceback" not in err
+    assert not (tmp_path / "out").exists()
+
+
+# ------------------------------------------------------------ Dask
+def test_dask_local_cluster_equals_local(robot):
+    distributed = pytest.importorskip("dask.distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
+                                  dashboard_address=":0") as cluster:
+        dres = optimize_pwcs(robot, ["roll"], seed=3, executor="dask",
+                             scheduler=cluster.scheduler_address, batch_size=8, **COARSE)
+    # batch size is part of the settings, so compare with a local run of the same batches
+    local = optimize_pwcs(robot, ["roll"], seed=3, batch_size=8, **COARSE)
+    assert dres.best == local.best and dres.history == local.history
+
+
+def test_local_process_pool_equals_in_process(robot, coarse_run):
+    res, _ = coarse_run
+    pooled = optimize_pwcs(robot, ["roll"], seed=3, workers=2, **COARSE)
+    assert pooled.best == res.best and pooled.history == res.history
+
+
+# ------------------------------------------------------------ Pareto and cost CLI
+def test_pareto_writes_front_with_weighted_sum_optimum(tmp_path, capsys):
+    argv = _argv(tmp_path, "--pareto", "--generations", "6")
+    assert main(argv) == 0
+    front = json.loads((tmp_path / "pareto.json").read_text())
+    F = np.array(front["F"])
+    assert F.shape[1] == 2 and len(F) >= 2
+    ws = 0.5 * F[:, 0] + 0.5 * F[:, 1]
+    assert front["weighted_sum_best_index"] == int(np.argmin(ws))
+    # a front: no point dominates another
+    for i in range(len(F)):
+        assert not np.any(np.all(F <= F[i], axis=1) & np.any(F < F[i], axis=1))
+    assert (tmp_path / "pareto.png").stat().st_size > 1000
+    assert "ga_optimum" in front
+
+
+def test_cost_cli_prints_json(capsys):
+    assert main(["cost", "-t", "roll", "pitch", "--sample-rate", str(RATE), "--rb", "1.45",
+                 "--rp", "0.9", "--force", "12500", "--interpretation", "max_over_legs"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["interpretation"] == "max_over_legs"
+    assert [p["trajectory"] for p in doc["per_trajectory"]] == ["roll", "pitch"]
+    assert doc["cost"] == max(p["cost"] for p in doc["per_trajectory"])
