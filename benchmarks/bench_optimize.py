@@ -35,7 +35,7 @@ def main() -> None:
 
     from stewart_pin import load
     from stewart_pin.model import write_robot_files
-    from stewart_pin.optimize import (Bounds, critical_trajectory, get_evaluator_api, optimize_pwcs,
+    from stewart_pin.optimize import (Bounds, critical_trajectory, optimize_pwcs,
                                       payload_weight, population_costs)
     from stewart_pin.rnea import inverse_dynamics
     from stewart_pin.trajectory import resolve_trajectory
@@ -65,7 +65,7 @@ def main() -> None:
     print(f"same result for every worker count: {len({tuple(b.values()) for b in bests.values()}) == 1}")
 
     # naive: URDF written, model loaded, Pinocchio per-sample loop
-    _, candidate_params = get_evaluator_api()
+    from stewart_pin.pwcs_eval import candidate_params
     rng = np.random.default_rng(0)
     bnd = Bounds()
     X = rng.uniform(bnd.lower, bnd.upper, (args.naive, 3))
@@ -87,7 +87,7 @@ def main() -> None:
 
     if args.no_check:
         return
-    Evaluator, _ = get_evaluator_api()
+    from stewart_pin.pwcs_eval import PwcsEvaluator as Evaluator
     ev = Evaluator(robot, [traj])
     F_N = payload_weight(robot.params)
 

@@ -139,11 +139,12 @@ def _cmd_cost(args) -> int:
 
     from .forces import actuator_forces
     from .model import load
-    from .optimize import candidate, cost_terms, payload_weight
+    from .optimize import cost_terms, payload_weight
+    from .pwcs_eval import candidate_params
     from .trajectory import resolve_trajectory
 
     base = load(args.config, pwcs=False)
-    params = candidate(base.params, args.rb, args.rp, args.force)
+    params = candidate_params(base.params, args.rb, args.rp, args.force)
     robot = load(params)
     trajs = [resolve_trajectory(t, params.workspace, args.sample_rate) for t in args.trajectory]
     forces = [actuator_forces(robot, tr, args.method).actuator_forces for tr in trajs]

@@ -423,7 +423,8 @@ class LegKinematics:
 
 
 def leg_kinematics(
-    mech: Mechanism, X, Xdot=None, Xddot=None, *, times=None, singular_tol: float = 1e-6
+    mech: Mechanism, X, Xdot=None, Xddot=None, *, times=None, singular_tol: float = 1e-6,
+    platform: PlatformMotion | None = None,
 ) -> LegKinematics:
     """Platform and leg kinematics for poses ``X`` (N, 6) and their first and second time
     derivatives (default zero), see :class:`LegKinematics` for the equations.
@@ -431,13 +432,17 @@ def leg_kinematics(
     Raises :class:`KinematicsError` on bad shapes, non-finite input, a zero-length leg or a
     universal-joint singularity ``n . z_i < singular_tol`` (the leg parallel to the
     base-fixed axis ``x_i``), naming the leg (1-based) and the time (``times``, s) or
-    sample.
+    sample. ``platform``: the :func:`platform_motion` of ``X`` when already computed (it
+    depends on ``mech`` only through ``zh``), to evaluate many leg sets along one motion.
     """
     X = _samples(X, "X")
-    Xd = _optional(Xdot, X, "Xdot")
-    Xdd = _optional(Xddot, X, "Xddot")
     _check_times(times, X.shape[0])
-    pm = _platform_motion(mech.zh, X, Xd, Xdd)
+    if platform is None:
+        Xd = _optional(Xdot, X, "Xdot")
+        Xdd = _optional(Xddot, X, "Xddot")
+        pm = _platform_motion(mech.zh, X, Xd, Xdd)
+    else:
+        pm = platform
     N, L = X.shape[0], mech.n_legs
     # one buffer for all outputs: a single allocation that the allocator recycles
     # between calls (many separate fresh arrays cost more in page faults than in maths)

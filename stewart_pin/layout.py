@@ -47,6 +47,7 @@ import numpy as np
 from .errors import StewartPinError
 from .model import StewartRobot, load
 from .params import DOF_NAMES, params_from_dict, params_to_dict
+from .pwcs_eval import PwcsEvaluator
 from .trajectory import Trajectory, standard_trajectories
 
 __all__ = ["layout_study", "layout_changes", "write_layout", "plot_layout",
@@ -56,11 +57,8 @@ EXACT_TOLERANCE = 1e-9  # relative change counted as "exactly invariant" (roundi
 PRACTICAL_TOLERANCE = 0.01  # relative change below which the forces are "practically" unchanged
 
 
-def _evaluator(robot: StewartRobot, trajectories: Sequence[Trajectory]):
-    from .optimize import get_evaluator_api
-
-    Evaluator, _ = get_evaluator_api()
-    return Evaluator(robot, trajectories)
+def _evaluator(robot: StewartRobot, trajectories: Sequence[Trajectory]) -> PwcsEvaluator:
+    return PwcsEvaluator(robot, trajectories)
 
 
 def layout_changes(robot: StewartRobot, trajectories: dict[str, Trajectory],

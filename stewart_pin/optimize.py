@@ -54,8 +54,10 @@ import numpy as np
 from pymoo.core.problem import Problem
 
 from .errors import OptimizationError
-from .model import StewartRobot
+from .forces import actuator_forces
+from .model import StewartRobot, load
 from .params import DOF_NAMES, RobotParams, params_to_dict
+from .pwcs_eval import PwcsEvaluator, candidate_params
 from .trajectory import Trajectory, standard_trajectories
 
 __all__ = [
@@ -71,7 +73,6 @@ __all__ = [
     "optimize_pwcs",
     "OptimizationResult",
     "write_result",
-    "get_evaluator_api",
 ]
 
 CHECKPOINT_MAGIC = b"STEWART-PIN-CHECKPOINT 1\n"
@@ -237,63 +238,6 @@ def cost_terms(forces: np.ndarray | Sequence[np.ndarray], payload_weight: float,
             "interpretation": interp.value, "per_trajectory": per}
 
 
-# ---------------------------------------------------------------------- evaluators
-class _ReferenceEvaluator:
-    """Slow stand-in with the PwcsEvaluator API: rebuilds the mechanism of every
-    candidate and runs the analytic Newton-Euler (used only if pwcs_eval is missing)."""
-
-    def __init__(self, robot: StewartRobot, trajectories: Sequence[Trajectory]):
-        self.params = robot.params
-        self.trajectories = list(trajectories)
-
-    def _forces(self, params: RobotParams, pwcs: bool) -> list[np.ndarray]:
-        from . import analytic, kinematics
-        from .geometry import mechanism
-
-        mech = mechanism(params, pwcs)
-        out = []
-        for tr in self.trajectories:
-            kin = kinematics.leg_kinematics(mech, tr.X, tr.Xdot, tr.Xddot, times=tr.times)
-            out.append(analytic.inverse_dynamics(mech, kin).leg_forces[:, :6])
-        return out
-
-    def electric_forces(self, rb, rp, fp, theta=0.0) -> list[np.ndarray]:
-        rb, rp, fp, theta = np.broadcast_arrays(*(np.atleast_1d(np.asarray(v, float))
-                                                  for v in (rb, rp, fp, theta)))
-        out = [np.empty((len(rb), tr.n_samples, 6)) for tr in self.trajectories]
-        for m in range(len(rb)):
-            p = _fallback_candidate_params(self.params, rb[m], rp[m], fp[m], theta[m])
-            for k, f in enumerate(self._forces(p, True)):
-                out[k][m] = f
-        return out
-
-    def electric_forces_without_pwcs(self) -> list[np.ndarray]:
-        return self._forces(self.params, False)
-
-
-def _fallback_candidate_params(params: RobotParams, rb, rp, fp, theta=None) -> RobotParams:
-    kw = dict(rb=float(rb), rp=float(rp), force=float(fp), enabled=True)
-    if theta is not None:
-        kw["theta_deg"] = float(np.degrees(theta))
-    return params.with_pwcs(**kw)
-
-
-def get_evaluator_api():
-    """``(PwcsEvaluator, candidate_params)`` from :mod:`stewart_pin.pwcs_eval`, or the slow
-    reference stand-ins when that module is not available."""
-    try:
-        from .pwcs_eval import PwcsEvaluator, candidate_params
-    except ImportError:
-        return _ReferenceEvaluator, _fallback_candidate_params
-    return PwcsEvaluator, candidate_params
-
-
-def candidate(params: RobotParams, rb: float, rp: float, fp: float, theta: float | None = None) -> RobotParams:
-    """The validated description of a candidate (theta in rad; None keeps the robot's)."""
-    _, cp = get_evaluator_api()
-    return cp(params, float(rb), float(rp), float(fp), theta)
-
-
 # ------------------------------------------------------------------ trajectory helpers
 def critical_trajectory(robot: StewartRobot, sample_rate: float = 1000.0) -> tuple[str, list[dict[str, Any]]]:
     """The study's critical trajectory: the standard trajectory with the largest
@@ -353,11 +297,8 @@ _WORKER_CACHE: dict[tuple[str, int], Any] = {}
 _WORKER_LOCK = threading.Lock()
 
 
-def _build_evaluator(spec: Mapping[str, Any]):
-    from .model import load
-
-    Evaluator, _ = get_evaluator_api()
-    return Evaluator(load(spec["params"]), spec["trajectories"])
+def _build_evaluator(spec: Mapping[str, Any]) -> PwcsEvaluator:
+    return PwcsEvaluator(load(spec["params"]), spec["trajectories"])
 
 
 def _cached_evaluator(spec: Mapping[str, Any]):
@@ -748,7 +689,7 @@ def optimize_pwcs(robot: StewartRobot, trajectories: Sequence[str | Trajectory] 
     finally:
         runner.close()
     best = {"rb": float(x[0]), "rp": float(x[1]), "force": float(x[2])}
-    opt_params = candidate(params, *x, theta)
+    opt_params = candidate_params(params, *x, theta)
     local_ev = evaluator if evaluator is not None else None
     if local_ev is None:
         local_ev = _build_evaluator(spec)
@@ -786,9 +727,6 @@ def reference_forces(params: RobotParams, sample_rate: float = 1000.0,
     """Per standard trajectory: max, min and mean (N, per electric leg) of the electric
     actuator forces with the PWCS of ``params`` and without any PWCS, computed from
     scratch (a new model, :func:`stewart_pin.forces.actuator_forces`)."""
-    from .forces import actuator_forces
-    from .model import load
-
     robot = load(params, pwcs=True)
     out = {}
     for name, tr in standard_trajectories(params.workspace, sample_rate).items():

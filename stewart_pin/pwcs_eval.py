@@ -29,7 +29,7 @@ from .analytic import inverse_dynamics, leg_wrenches
 from .errors import OptimizationError
 from .geometry import Mechanism, mechanism, ujoint_axes
 from .joints import pneumatic_joints
-from .kinematics import jacobian_v, leg_kinematics
+from .kinematics import jacobian_v, leg_kinematics, platform_motion
 from .model import StewartRobot
 from .params import RobotParams
 from .trajectory import Trajectory
@@ -80,7 +80,9 @@ class PwcsEvaluator:
         self._template = _select_legs(mechanism(self.params, pwcs=True), slice(6, 9))
         self._f0: list[np.ndarray] = []
         self._inv: list[np.ndarray] = []
+        self._motion = []
         for traj in self.trajectories:
+            self._motion.append(platform_motion(mech6, traj.X, traj.Xdot, traj.Xddot))
             kin = leg_kinematics(mech6, traj.X, traj.Xdot, traj.Xddot, times=traj.times)
             self._f0.append(inverse_dynamics(mech6, kin).actuator_forces.copy())
             JT = np.swapaxes(jacobian_v(mech6, traj.X), 1, 2)  # (N, 6, 6) = J_V^T
@@ -119,9 +121,9 @@ class PwcsEvaluator:
             mech = _concat_legs(group)
             forces = np.repeat(fp[start:start + len(group)], 3)
             for k, traj in enumerate(self.trajectories):
-                kin = leg_kinematics(mech, traj.X, traj.Xdot, traj.Xddot, times=traj.times)
+                kin = leg_kinematics(mech, traj.X, times=traj.times, platform=self._motion[k])
                 w = leg_wrenches(mech, kin, forces)                      # (N, 3g, 6)
                 w = w.reshape(len(traj.times), len(group), 3, 6).sum(axis=2)
-                df = np.einsum("nij,ngj->gni", self._inv[k], w)
-                out[k][start:start + len(group)] = self._f0[k][None] - df
+                df = np.matmul(self._inv[k], np.swapaxes(w, 1, 2))       # (N, 6, g)
+                out[k][start:start + len(group)] = self._f0[k][None] - np.transpose(df, (2, 0, 1))
         return out
