@@ -25,6 +25,7 @@ from __future__ import annotations
 import functools
 import re
 import tempfile
+import threading
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -193,6 +194,9 @@ def urdf_parameters(params: RobotParams, *, pwcs: bool | None = None,
     }
 
 
+_XACRO_LOCK = threading.Lock()
+
+
 def _template_dir() -> Path:
     return Path(str(resources.files("stewart_pin") / "urdf"))
 
@@ -204,7 +208,7 @@ def generate_urdf(params: RobotParams, *, pwcs: bool | None = None,
                   euler_chain: bool = False) -> str:
     """URDF text of the tree, from ``stewart_pin/urdf/stewart.urdf.xacro`` via xacro."""
     values = urdf_parameters(params, pwcs=pwcs, euler_chain=euler_chain)
-    with tempfile.TemporaryDirectory() as tmp:
+    with tempfile.TemporaryDirectory() as tmp, _XACRO_LOCK:  # xacro keeps global state
         path = Path(tmp) / "params.yaml"
         path.write_text(yaml.safe_dump(values, sort_keys=True))
         doc = xacro.process_file(str(_template_dir() / "stewart.urdf.xacro"),
