@@ -544,7 +544,7 @@ def _run_stage(stage: str, algorithm_factory: Callable[[], Any], problem, genera
         algorithm.setup(problem, termination=MaximumGenerationTermination(generations),
                         seed=settings["seed"], verbose=False)
     bar = tqdm(total=generations, initial=min(len(history), generations), desc=stage, unit="gen",
-               disable=not progress, file=sys.stderr, leave=False)
+               disable=None if progress else True, file=sys.stderr, leave=False)  # None: off when not a terminal
     try:
         while len(history) < generations:
             algorithm.next()
