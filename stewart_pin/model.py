@@ -446,6 +446,11 @@ class StewartRobot:
     def n_legs(self) -> int:
         return self.mechanism.n_legs
 
+    def wrapper(self) -> pin.RobotWrapper:
+        """A ``pinocchio.RobotWrapper`` over this model and its geometry models (for
+        tools that expect one, e.g. ``MeshcatVisualizer`` via ``initViewer``)."""
+        return pin.RobotWrapper(self.model, self.collision_model, self.visual_model)
+
     def rigid_constraint_datas(self) -> list:
         """Fresh datas for :attr:`rigid_constraint_models`."""
         return [cm.createData() for cm in self.rigid_constraint_models]

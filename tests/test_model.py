@@ -149,3 +149,26 @@ def test_verification_catches_dropped_inertial():
     with pytest.raises(ModelError, match="total mass"):
         verify_model(model, params, 9, False, anchors,
                      home_configuration(model, params, 9))
+
+
+def test_robot_wrapper_and_pinocchio_algorithms_work_on_the_loaded_model():
+    wrapper = load().wrapper()
+    assert wrapper.model.nv == 33
+    robot = load(pwcs=False)
+    # the loaded model feeds Pinocchio's own constrained dynamics directly
+    m = robot.model
+    d = m.createData()
+    cms = pin.StdVec_RigidConstraintModel()
+    cds = pin.StdVec_RigidConstraintData()
+    for cm in robot.rigid_constraint_models:
+        cms.append(cm)
+        cds.append(cm.createData())
+    pin.initConstraintDynamics(m, d, cms, cds)
+    ddq = pin.constraintDynamics(m, d, robot.q_home, np.zeros(m.nv), np.zeros(m.nv), cms, cds,
+                                 pin.ProximalSettings(1e-12, 0.0, 1))
+    # unactuated, no PWCS, at rest: free sliders hold nothing, the platform falls at
+    # about g (the legs tipping under their own weight add a little); by symmetry of
+    # the 6-6 layout with the load on the axis, no horizontal or angular acceleration
+    iv = m.idx_vs[robot.platform_joint_id]
+    assert -1.1 * 9.81 < ddq[iv + 2] < -0.9 * 9.81
+    assert np.allclose(ddq[[iv, iv + 1, iv + 3, iv + 4, iv + 5]], 0.0, atol=1e-9)
