@@ -10,11 +10,13 @@ What is fitted (all WITHOUT the PWCS, the paper's figures):
 
 - roll is the critical trajectory (largest |actuator force| of the six standard ones),
 - roll: maximum actuator force 15.4 kN, minimum -2.9 kN,
-- maximum static force 10.1 kN = max at rest over the 3^6 workspace grid incl. corners
-  (``run_study(...).results["static_max_force"]["without_pwcs"]``),
+- maximum static force 10.1 kN, by default over every pose the standard trajectories
+  visit (``run_study(...).results["static_max_force"]["without_pwcs"]``; ``--static-reading
+  grid``: over the 3^6 workspace grid incl. corners),
 - |max| >> |min| in every trajectory (taken as |min| <= 0.5 max),
-- every grid pose and every standard-trajectory pose inside the stroke with a margin of
-  at least 3 % of the stroke at both ends.
+- every pose that must be reachable (``--reach``: by default the standard trajectories'
+  poses; ``grid`` adds all 3^6 grid poses) inside the stroke with a margin of at least 3 %
+  of the stroke at both ends.
 
 Free values (bounds and a one-line justification each in ``BOUNDS``): the joint circles
 rb, rp, the pair chords db, dp, the neutral height zh, the actuator cylinder/piston masses
@@ -73,6 +75,18 @@ CRITICAL_MARGIN = 0.02    # roll's peak |force| must exceed every other one's by
 STROKE_MARGIN = 0.03      # required margin (fraction of the stroke) at both ends
 DESIGN_MARGIN = 0.035     # margin designed for (a little above STROKE_MARGIN, for rounding)
 MRP_CHOICES = {"origin": [0.0, 0.0, 0.0], "com": [0.0, 0.0, 1.0]}
+REACH_CHOICES = {  # which poses must lie inside the stroke with STROKE_MARGIN
+    "trajectory_poses": "every pose of the six standard trajectories (each DoF over its full "
+                        "range, the others neutral: the workspace table as quoted per DoF)",
+    "grid": "also every pose of the 3^6 grid, all 64 corners (all six DoF at their limits "
+            "at once) included",
+}
+STATIC_READINGS = {  # which static maximum is held against the published 10.1 kN
+    "grid": "static_max",                                   # 3^6 grid incl. corners (default)
+    "trajectory_poses": "static_max_trajectory_poses",      # poses the trajectories visit
+}
+BAND = TOLERANCE / 3.0    # hard targets: residuals inside +-1 % cost plain least squares ...
+HARD_WEIGHT = 1000.0      # ... beyond it (and any violated requirement) 1000x steeper
 
 # ----------------------------------------------------------------------------- bounds
 # name: (low, high, unit, one-line justification)
@@ -91,14 +105,14 @@ BOUNDS: dict[str, tuple[float, float, str, str]] = {
     "zh": (1.80, 3.60, "m",
            "neutral height between the joint planes; the stroke holding all 64 workspace "
            "corners (~2 m) plus a dead length needs long legs"),
-    "cylinder_mass": (60.0, 180.0, "kg",
+    "cylinder_mass": (35.0, 180.0, "kg",
                       "servo motor + gearbox/belt (20-35 kg) + ball screw and tube of a "
-                      "15-20 kN electric actuator with a 1.5-2.5 m stroke (40-140 kg)"),
+                      "15-20 kN electric actuator with a 0.8-2.5 m stroke (15-140 kg)"),
     "cylinder_com_frac": (0.30, 0.50, "-",
                           "cylinder com from the U joint as a fraction of the retracted "
                           "length; the motor at the base end pulls it below mid-length"),
-    "piston_mass": (15.0, 70.0, "kg",
-                    "hollow rod (~80 mm, 1.5-2.5 m) + ball nut + rod end / spherical "
+    "piston_mass": (10.0, 70.0, "kg",
+                    "hollow rod (~80 mm, 0.8-2.5 m) + ball nut + rod end / spherical "
                     "joint housing"),
     "piston_com_frac": (0.40, 0.60, "-",
                         "piston com from the spherical joint as a fraction of the rod length "
@@ -124,8 +138,8 @@ ROD_RADIUS = 0.04         # m: rod radius
 REG_WEIGHT = 1e-4         # weak pull to the middle of the bounds (picks one of many optima)
 
 DERIVED_JUSTIFICATION = {
-    "stroke": "smallest stroke holding the leg-length range over the 3^6 grid and the six "
-              "standard trajectories with a 3.5 % margin at both ends",
+    "stroke": "smallest stroke holding the leg-length range over the poses that must be "
+              "reachable (--reach) with a 3.5 % margin at both ends",
     "dead_length": f"the rest of the minimum length (min = S + D); must be >= {DEAD_LENGTH_MIN} m "
                    "(motor/bearing housing, nut, end fittings, joint offsets)",
     "cylinder_inertia": "slender body spanning the retracted length S + D: "
@@ -141,8 +155,15 @@ class Problem:
     """The calibration problem for one MRP choice: builds a configuration from the free
     values and evaluates the published figures (analytic method, without PWCS)."""
 
-    def __init__(self, mrp: str, rate: float, base_cfg: dict[str, Any] | None = None):
+    def __init__(self, mrp: str, rate: float, base_cfg: dict[str, Any] | None = None,
+                 static_reading: str = "grid", soft: tuple[str, ...] = (),
+                 reach: str = "trajectory_poses"):
         self.mrp_name = mrp
+        self.reach = reach
+        self.soft = set(soft)
+        self.static_reading = static_reading
+        self.keys = {"roll_max": "roll_max", "roll_min": "roll_min",
+                     "static_max": STATIC_READINGS[static_reading]}
         self.rate = rate
         self.base = copy.deepcopy(base_cfg or params_to_dict(load_params(default_config_path())))
         self.base["workspace"]["mrp"] = list(MRP_CHOICES[mrp])
@@ -150,11 +171,14 @@ class Problem:
         self.trajs = standard_trajectories(ws, rate)
         self.grid = workspace_grid(ws, 3)
         self.visited = np.unique(np.concatenate([t.X for t in self.trajs.values()]), axis=0)
+        # the poses that must lie inside the stroke (REACH_CHOICES)
+        self.reach_poses = self.visited if reach == "trajectory_poses" else \
+            np.concatenate([self.grid, self.visited])
         self.n_eval = 0
 
     # -- configuration ----------------------------------------------------------
     def leg_length_range(self, values: dict[str, float]) -> tuple[float, float]:
-        """Smallest and largest leg length over the grid and the trajectory poses."""
+        """Smallest and largest leg length over the poses that must be reachable."""
         cfg = copy.deepcopy(self.base)
         g = cfg["geometry"]
         g.update({k: values[k] for k in ("rb", "rp", "db", "dp", "zh")})
@@ -164,9 +188,8 @@ class Problem:
                               - electric_base_joints(values["rb"], values["db"]), axis=1)
         g["stroke"], g["dead_length"] = 0.75 * float(home.min()), 1e-3 * float(home.min())
         mech = mechanism(params_from_dict(cfg), pwcs=False)
-        _, lg, _ = kinematics.leg_vectors(mech, self.grid)
-        _, lt, _ = kinematics.leg_vectors(mech, self.visited)
-        return float(min(lg.min(), lt.min())), float(max(lg.max(), lt.max()))
+        _, lr, _ = kinematics.leg_vectors(mech, self.reach_poses)
+        return float(lr.min()), float(lr.max())
 
     def config(self, values: dict[str, float], stroke: float | None = None,
                dead_length: float | None = None) -> tuple[dict[str, Any], dict[str, Any]]:
@@ -206,10 +229,13 @@ class Problem:
         kin = kinematics.leg_kinematics(mech, self.visited, zv, zv)
         static_v = analytic.inverse_dynamics(mech, kin).leg_forces
         _, lg, _ = kinematics.leg_vectors(mech, self.grid)
-        _, lt, _ = kinematics.leg_vectors(mech, self.visited)
+        _, lr, _ = kinematics.leg_vectors(mech, self.reach_poses)
         g = params.geometry
-        margin_lo = (min(lg.min(), lt.min()) - g.min_length) / g.stroke
-        margin_hi = (g.max_length - max(lg.max(), lt.max())) / g.stroke
+        margin_lo = (lr.min() - g.min_length) / g.stroke
+        margin_hi = (g.max_length - lr.max()) / g.stroke
+        # as in the study: grid poses outside the stroke are left out of its maximum
+        reachable = np.all((lg >= g.min_length - 1e-12) & (lg <= g.max_length + 1e-12), axis=1)
+        static = static[reachable] if reachable.any() else np.full((1, 6), np.inf)
         peak = {n: max(abs(v["max"]), abs(v["min"])) for n, v in traj.items()}
         return {
             "roll_max": traj["roll"]["max"],
@@ -223,11 +249,12 @@ class Problem:
             "trajectories": traj,
             "stroke_margin_min": float(margin_lo),
             "stroke_margin_max": float(margin_hi),
+            "unreachable_grid_poses": int((~reachable).sum()),
         }
 
     # -- cost ----------------------------------------------------------------------
     def residuals(self, fig: dict[str, Any]) -> dict[str, float]:
-        return {k: (fig[k] - t) / abs(t) for k, t in TARGETS.items()}
+        return {k: (fig[self.keys[k]] - t) / abs(t) for k, t in TARGETS.items()}
 
     def cost_parts(self, x: np.ndarray) -> tuple[float, dict[str, Any] | None]:
         values = dict(zip(NAMES, np.clip(x, LOWER, UPPER)))
@@ -237,7 +264,12 @@ class Problem:
         except (StewartPinError, FloatingPointError, ValueError):
             return 1e3, None
         res = self.residuals(fig)
+        # least squares on every target; the hard ones (all but self.soft) are in addition
+        # held inside +-BAND by a steep penalty, as are the critical-trajectory, |min|/max
+        # and dead-length requirements. A soft target that cannot be met (the grid static
+        # maximum, see --static-lower-bound) then pulls the others only to their band edge.
         cost = sum(r * r for r in res.values())
+        band = sum(max(0.0, abs(r) - BAND) ** 2 for k, r in res.items() if k not in self.soft)
         roll_peak = fig["peak"]["roll"]
         crit = sum(max(0.0, p / roll_peak - (1.0 - CRITICAL_MARGIN)) ** 2
                    for n, p in fig["peak"].items() if n != "roll")
@@ -245,7 +277,7 @@ class Problem:
         dead = max(0.0, (DEAD_LENGTH_MIN - derived["dead_length"]) / 0.1) ** 2
         u = (x - LOWER) / (UPPER - LOWER) - 0.5
         reg = REG_WEIGHT * float(u @ u)
-        cost += 10.0 * crit + 10.0 * ratio + dead + reg
+        cost += HARD_WEIGHT * (band + crit + ratio + dead) + reg
         return float(cost), {"figures": fig, "derived": derived, "residuals": res,
                              "penalties": {"critical": crit, "ratio": ratio, "dead_length": dead,
                                            "regularization": reg}}
@@ -298,7 +330,8 @@ def rounded_design(problem: "Problem", x: np.ndarray) -> tuple[dict[str, Any], d
         legs[f"{part}_inertia"] = [round(legs[f"{part}_inertia"][0], 2)] * 2 + \
             [round(legs[f"{part}_inertia"][2], 3)]
     pl = cfg["platform"]
-    pl["inertia"] = [float(round(i)) for i in pl["inertia"]]
+    ixx = float(round(pl["inertia"][0]))
+    pl["inertia"] = [ixx, ixx, 2.0 * ixx]  # flat plate: Izz = Ixx + Iyy exactly
     derived.update({k: legs[k] for k in legs})
     derived["platform_inertia"] = pl["inertia"]
     return cfg, {"free": v, "derived": derived}
@@ -321,8 +354,8 @@ def verify(cfg: dict[str, Any]) -> dict[str, Any]:
             "ranking": r["critical_ranking"],
             "roll_max": max(r["trajectories"]["roll"]["without_pwcs"]["max"]),
             "roll_min": min(r["trajectories"]["roll"]["without_pwcs"]["min"]),
-            "static_max": r["static_max_force"]["without_pwcs"],
-            "static_max_trajectory_poses": r["static_max_force_trajectory_poses"]["without_pwcs"],
+            "static_max": r["static_max_force_workspace_grid"]["without_pwcs"],
+            "static_max_trajectory_poses": r["static_max_force"]["without_pwcs"],
             "unreachable_grid_poses": r["static"]["without_pwcs"]["workspace_grid"]["unreachable_poses"],
             "unreachable_trajectory_poses":
                 r["static"]["without_pwcs"]["trajectory_poses"]["unreachable_poses"],
@@ -404,6 +437,32 @@ def sensitivity(problem: "Problem", free: dict[str, float], step: float = 0.05) 
     return table
 
 
+# ----------------------------------------------------------------------------- lower bound
+def static_lower_bound(mrp: str, args, log) -> dict[str, Any]:
+    """The lowest static maximum (both readings) the bounds allow when every other target
+    is dropped (dead length still >= DEAD_LENGTH_MIN): DE on the static value alone."""
+    prob = Problem(mrp, 50.0, reach="grid")  # all corners reachable; rate barely matters here
+    out = {}
+    for reading, key in STATIC_READINGS.items():
+        def f(x):
+            c, info = prob.cost_parts(x)
+            if info is None:
+                return 1e3
+            return info["figures"][key] / 1e4 + 10.0 * max(0.0, DEAD_LENGTH_MIN - info["derived"]["dead_length"])
+        t0 = time.perf_counter()
+        r = differential_evolution(f, list(zip(LOWER, UPPER)), seed=args.seed, maxiter=25,
+                                   popsize=8, workers=1, polish=False, tol=1e-8, init="sobol")
+        _, info = prob.cost_parts(r.x)
+        fig = info["figures"]
+        out[reading] = {"minimum": fig[key], "at": dict(zip(NAMES, r.x)),
+                        "other_reading_there": fig[STATIC_READINGS[next(
+                            k for k in STATIC_READINGS if k != reading)]],
+                        "roll_max_there": fig["roll_max"], "roll_min_there": fig["roll_min"],
+                        "critical_there": fig["critical"], "elapsed_s": time.perf_counter() - t0}
+        log(f"  [{mrp}] lowest static max ({reading}) within the bounds: {fig[key] / 1e3:.2f} kN")
+    return out
+
+
 # ----------------------------------------------------------------------------- fitting
 def fit(problem: "Problem", seed: int, maxiter: int, popsize: int, log) -> dict[str, Any]:
     t0 = time.perf_counter()
@@ -447,3 +506,330 @@ def _jsonable(obj: Any) -> Any:
     if isinstance(obj, (np.integer,)):
         return int(obj)
     return obj
+
+
+# ----------------------------------------------------------------------------- outputs
+def _fmt(value: Any) -> str:
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_fmt(v) for v in value) + "]"
+    v = float(value)
+    return repr(round(v, 6)) if v != int(v) else f"{v:.1f}"
+
+
+def toml_updates(cfg: dict[str, Any]) -> dict[tuple[str, str], Any]:
+    g, legs, pl = cfg["geometry"], cfg["legs"], cfg["platform"]
+    up = {("geometry", k): g[k] for k in ("rb", "db", "rp", "dp", "zh", "stroke", "dead_length")}
+    up.update({("legs", k): legs[k] for k in ("cylinder_mass", "cylinder_com", "cylinder_inertia",
+                                              "piston_mass", "piston_com", "piston_inertia")})
+    up.update({("platform", k): pl[k] for k in ("mass", "com", "inertia")})
+    up[("workspace", "mrp")] = cfg["workspace"]["mrp"]
+    return up
+
+
+def update_toml(text: str, updates: dict[tuple[str, str], Any]) -> str:
+    """Replace the values of ``updates`` (section, key) in the TOML text, keeping every
+    comment and the comment column; raises if a key is not found exactly once."""
+    out, section, seen = [], "", set()
+    for line in text.splitlines(keepends=True):
+        m = re.match(r"^\[([^\]]+)\]", line)
+        if m:
+            section = m.group(1).strip()
+        m = re.match(r"^(\w+)([ \t]*=[ \t]*)([^#\n]*?)([ \t]*)(#.*)?(\n?)$", line)
+        if m and (section, m.group(1)) in updates:
+            key = (section, m.group(1))
+            if key in seen:
+                raise ValueError(f"{section}.{m.group(1)} appears twice")
+            seen.add(key)
+            head = f"{m.group(1)}{m.group(2)}{_fmt(updates[key])}"
+            if m.group(5):
+                col = len(m.group(1) + m.group(2) + m.group(3) + m.group(4))
+                head = head.ljust(col - 1) + " " + m.group(5)
+            line = head + m.group(6)
+        out.append(line)
+    missing = set(updates) - seen
+    if missing:
+        raise ValueError(f"not found in the TOML: {sorted(missing)}")
+    return "".join(out)
+
+
+def _kn(v: float) -> str:
+    return f"{v / 1e3:.2f}"
+
+
+def docs_block(fitj: dict[str, Any]) -> str:
+    """The generated part of docs/reproduction.md (between the fit markers)."""
+    v = fitj["verification"]
+    a, p = v["analytic"], v["pinocchio"]
+    chosen = fitj["chosen_mrp"]
+    L = [f"Generated by `scripts/calibrate_fum.py` (seed {fitj['settings']['seed']}, "
+         f"{fitj['settings']['maxiter']} generations x popsize {fitj['settings']['popsize']}, "
+         f"fit at {fitj['settings']['rate']:g} Hz; verified at 1 kHz on the rounded design; "
+         f"MRP = **{chosen}** {MRP_CHOICES[chosen]}). Forces without PWCS, kN.", "",
+         "### Published figures (method section 9) vs the default robot", "",
+         "| figure | published | analytic (1 kHz) | pinocchio (1 kHz) | residual |",
+         "|---|---|---|---|---|"]
+    crit_ok = a["critical_trajectory"] == "roll" and p["critical_trajectory"] == "roll"
+    second = a["ranking"][1]
+    L.append(f"| critical trajectory | roll | {a['critical_trajectory']} | {p['critical_trajectory']} | "
+             f"{'met' if crit_ok else 'NOT met'} (next: {second['trajectory']} "
+             f"{_kn(second['peak_abs_force'])}) |")
+    for key, label in (("roll_max", "roll: maximum force"), ("roll_min", "roll: minimum force"),
+                       ("static_max", "max static force, 3^6 grid incl. corners (fitted)")):
+        t = TARGETS[key]
+        L.append(f"| {label} | {_kn(t)} | {_kn(a[key])} | {_kn(p[key])} | "
+                 f"{100 * (a[key] - t) / abs(t):+.1f} % |")
+    t = TARGETS["static_max"]
+    sv = a["static_max_trajectory_poses"]
+    L.append(f"| max static force, poses of the standard trajectories (not fitted) | {_kn(t)} | "
+             f"{_kn(sv)} | {_kn(p['static_max_trajectory_poses'])} | {100 * (sv - t) / t:+.1f} % |")
+    worst = max(v["ratio"].values())
+    L.append(f"| \\|max\\| >> \\|min\\| in every trajectory | yes | largest \\|min\\|/max = "
+             f"{worst:.2f} | | {'met' if worst <= MIN_RATIO else 'NOT met'} (<= {MIN_RATIO}) |")
+    ex = v["extremes"]
+    L.append(f"| roll extremes: same position, speed, acceleration, opposite directions | yes | "
+             f"max leg {ex['max']['leg']} at {ex['max']['roll_deg']:.1f} deg, "
+             f"{ex['max']['roll_rate_deg']:.1f} deg/s, {ex['max']['roll_acc_deg']:.0f} deg/s^2; "
+             f"min leg {ex['min']['leg']} at {ex['min']['roll_deg']:.1f} deg, "
+             f"{ex['min']['roll_rate_deg']:.1f} deg/s, {ex['min']['roll_acc_deg']:.0f} deg/s^2 | | "
+             "see text |")
+    L.append(f"| stroke margin (grid + trajectories), min / max end | >= 3 % | "
+             f"{100 * v['stroke_margin_min']:.1f} % / {100 * v['stroke_margin_max']:.1f} % | | "
+             f"unreachable: {a['unreachable_grid_poses']} grid, {a['unreachable_trajectory_poses']} "
+             "trajectory poses |")
+    L += ["", f"Analytic vs pinocchio: largest relative difference "
+              f"{v['max_relative_difference']:.1e}.", "",
+          "Per trajectory (analytic, 1 kHz): max / min, kN, and |min|/max", "",
+          "| trajectory | max | min | \\|min\\|/max |", "|---|---|---|---|"]
+    for n in DOF_NAMES:
+        t = a["trajectories"][n]
+        L.append(f"| {n} | {_kn(t['max'])} | {_kn(t['min'])} | {v['ratio'][n]:.2f} |")
+    # MRP comparison
+    L += ["", "### MRP choice: best fit for each", "",
+          "| MRP | cost | roll max | roll min | static (grid) | static (trajectory poses) | critical "
+          "| next trajectory | residuals roll max / roll min / static |",
+          "|---|---|---|---|---|---|---|---|---|"]
+    for name, r in fitj["fits"].items():
+        f = r["figures"]
+        others = sorted(((pk, n) for n, pk in f["peak"].items() if n != f["critical"]), reverse=True)
+        res = r["residuals"]
+        L.append(f"| {name} {MRP_CHOICES[name]} | {r['cost']:.4f} | {_kn(f['roll_max'])} | "
+                 f"{_kn(f['roll_min'])} | {_kn(f['static_max'])} | "
+                 f"{_kn(f['static_max_trajectory_poses'])} | {f['critical']} | {others[0][1]} "
+                 f"{_kn(others[0][0])} | {100 * res['roll_max']:+.1f} / {100 * res['roll_min']:+.1f} / "
+                 f"{100 * res['static_max']:+.1f} % |")
+    # values
+    d = fitj["design"]
+    L += ["", "### Calibrated values (rounded) and their bounds", "",
+          "| value | calibrated | bounds | justification |", "|---|---|---|---|"]
+    for k in NAMES:
+        lo, hi, unit, why = BOUNDS[k]
+        L.append(f"| {k} | {d['free'][k]:.3f} {unit} | [{lo:g}, {hi:g}] | {why} |")
+    for k in ("stroke", "dead_length"):
+        L.append(f"| {k} (derived) | {d['derived'][k]:.3f} m | - | {DERIVED_JUSTIFICATION[k]} |")
+    for k in ("cylinder_com", "piston_com"):
+        L.append(f"| {k} (derived) | {d['derived'][k]:.3f} m | - | fraction above x body length |")
+    for k, j in (("cylinder_inertia", "cylinder_inertia"), ("piston_inertia", "piston_inertia"),
+                 ("platform_inertia", "platform_inertia")):
+        L.append(f"| {k} (derived) | {d['derived'][k]} kg m^2 | - | {DERIVED_JUSTIFICATION[j]} |")
+    L.append(f"| needed leg length range | {d['derived']['needed_min_length']:.3f} - "
+             f"{d['derived']['needed_max_length']:.3f} m | - | over the grid and the trajectories |")
+    pw = v["pwcs_leg_lengths"]
+    L.append(f"| PWCS leg lengths (no stroke configured) | {pw['min']:.3f} - {pw['max']:.3f} m | - | "
+             "pneumatic legs at Rb, Rp of fum.toml over the same poses |")
+    # sensitivity
+    L += ["", "### Sensitivity at the calibrated design", "",
+          "Change of each figure (kN) for +5 % of the value's bound range (central difference, "
+          "stroke and dead length re-derived, analytic at the fit rate).", "",
+          "| value (+step) | roll max | roll min | static (grid) | surge peak |", "|---|---|---|---|---|"]
+    for k, row in fitj["sensitivity"].items():
+        L.append(f"| {k} (+{row['step']:.3g}) | {row['roll_max'] / 1e3:+.3f} | "
+                 f"{row['roll_min'] / 1e3:+.3f} | {row['static_max'] / 1e3:+.3f} | "
+                 f"{row['surge_peak'] / 1e3:+.3f} |")
+    L.append("")
+    return "\n".join(L)
+
+
+def write_docs(path: Path, block: str) -> None:
+    begin, end = "<!-- fit:begin -->", "<!-- fit:end -->"
+    text = path.read_text() if path.exists() else f"# Reproduction of the published figures\n\n{begin}\n{end}\n"
+    if begin not in text or end not in text:
+        text += f"\n{begin}\n{end}\n"
+    head, rest = text.split(begin, 1)
+    _, tail = rest.split(end, 1)
+    atomic_write_text(path, f"{head}{begin}\n{block}\n{end}{tail}")
+
+
+# ----------------------------------------------------------------------------- main
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--maxiter", type=int, default=40, help="DE generations")
+    ap.add_argument("--popsize", type=int, default=10, help="DE population per free value")
+    ap.add_argument("--rate", type=float, default=200.0, help="sample rate inside the loop (Hz)")
+    ap.add_argument("--mrp", choices=("both", *MRP_CHOICES), default="both")
+    ap.add_argument("--reach", choices=tuple(REACH_CHOICES), default="trajectory_poses",
+                    help="poses that must lie inside the stroke (default: the standard "
+                         "trajectories' poses; 'grid' adds all 3^6 grid poses incl. corners)")
+    ap.add_argument("--static-reading", choices=tuple(STATIC_READINGS), default="trajectory_poses",
+                    help="which static maximum is held against the published 10.1 kN")
+    ap.add_argument("--soft", nargs="*", choices=tuple(TARGETS), default=None,
+                    help="targets fitted by least squares only (default: static_max for the "
+                         "grid reading, which cannot be met, none otherwise)")
+    ap.add_argument("--static-lower-bound", action="store_true",
+                    help="also minimize the static maximum alone (every other target dropped) "
+                         "for each MRP: the lowest value the bounds allow")
+    ap.add_argument("--alternative", action="store_true",
+                    help="also fit the other static reading (reported, never written to the TOML)")
+    ap.add_argument("--out", default=str(ROOT / "docs" / "reproduction_fit.json"))
+    ap.add_argument("--docs", default=None, help="write the generated tables into this markdown "
+                    "file between <!-- fit:begin --> and <!-- fit:end -->")
+    ap.add_argument("--write-toml", action="store_true",
+                    help="write the calibrated values into stewart_pin/robots/fum.toml")
+    ap.add_argument("--apply", metavar="FIT_JSON", default=None,
+                    help="no fit: take an existing fit JSON and only write what --write-toml "
+                         "and --docs ask for")
+    args = ap.parse_args(argv)
+    if args.apply:
+        import json
+
+        fitj = json.loads(Path(args.apply).read_text())
+        cfg = {**fitj["config"], "workspace": {"mrp": fitj["config"]["mrp"]}}
+        if args.write_toml:
+            write_toml(cfg)
+            print(f"wrote {default_config_path()} from {args.apply}")
+        if args.docs:
+            write_docs(Path(args.docs), docs_block(fitj))
+            print(f"wrote the fit tables of {args.apply} into {args.docs}")
+        return 0
+
+    def log(msg: str) -> None:
+        print(msg, flush=True)
+
+    t0 = time.perf_counter()
+    np.seterr(all="ignore")
+    fits, problems = {}, {}
+    mrps = list(MRP_CHOICES) if args.mrp == "both" else [args.mrp]
+    soft = tuple(args.soft) if args.soft is not None else \
+        (("static_max",) if args.static_reading == "grid" else ())
+    lower_bound = {}
+    if args.static_lower_bound:
+        for name in mrps:
+            lower_bound[name] = static_lower_bound(name, args, log)
+    for name in mrps:
+        log(f"calibrating with MRP = {name} {MRP_CHOICES[name]}, static reading {args.static_reading}")
+        problems[name] = Problem(name, args.rate, static_reading=args.static_reading, soft=soft,
+                                 reach=args.reach)
+        fits[name] = fit(problems[name], args.seed, args.maxiter, args.popsize, log)
+    chosen = min(fits, key=lambda k: fits[k]["cost"])
+    alternative = None
+    if args.alternative:
+        other = next(r for r in STATIC_READINGS if r != args.static_reading)
+        alternative = {"static_reading": other, "fits": {}}
+        for name in mrps:
+            log(f"alternative: MRP = {name}, static reading {other}")
+            prob = Problem(name, args.rate, static_reading=other, reach=args.reach)
+            f = fit(prob, args.seed, args.maxiter, args.popsize, log)
+            acfg, adesign = rounded_design(prob, f["x"])
+            fig1k = Problem(name, 1000.0, acfg, static_reading=other, reach=args.reach).figures(acfg)
+            alternative["fits"][name] = {
+                "cost": f["cost"], "elapsed_s": f["elapsed_s"], "design": adesign,
+                "figures_1khz_rounded": fig1k,
+                "residuals_1khz_rounded": {k: (fig1k[prob.keys[k]] - t) / abs(t)
+                                           for k, t in TARGETS.items()}}
+    log(f"chosen MRP: {chosen} (cost {fits[chosen]['cost']:.6f}); rounding and verifying at 1 kHz ...")
+    cfg, design = rounded_design(problems[chosen], fits[chosen]["x"])
+    cost_rounded, info_rounded = problems[chosen].cost_parts(
+        np.array([design["free"][k] for k in NAMES]))
+    ver = verify(cfg)
+    log("computing the sensitivity table ...")
+    sens = sensitivity(problems[chosen], design["free"])
+    a = ver["analytic"]
+    keys = problems[chosen].keys
+    reached = {k: a[keys[k]] for k in TARGETS}
+    fitj = {
+        "description": "calibration of the unpublished FUM Stewart values against method "
+                       "section 9 (without PWCS); see docs/reproduction.md",
+        "targets": TARGETS,
+        "target_definitions": {
+            "roll_max": "max electric actuator force over the roll trajectory (N, + pushing)",
+            "roll_min": "min electric actuator force over the roll trajectory (N)",
+            "static_max": {
+                "grid": "run_study results['static_max_force_workspace_grid']['without_pwcs']: "
+                        "max at rest over the reachable poses of the 3^6 workspace grid incl. "
+                        "corners, rotations about the MRP",
+                "trajectory_poses": "run_study results['static_max_force']['without_pwcs']: max "
+                                    "at rest over every pose the six standard trajectories visit",
+            }[args.static_reading],
+            "critical": "roll has the largest |force| of the six trajectories "
+                        f"(by >= {100 * CRITICAL_MARGIN:g} % in the fit)",
+            "ratio": f"|min| <= {MIN_RATIO} max in every trajectory",
+            "stroke": f">= {100 * STROKE_MARGIN:g} % of the stroke at both ends for "
+                      + REACH_CHOICES[args.reach],
+        },
+        "tolerance": TOLERANCE,
+        "bounds": {k: {"low": b[0], "high": b[1], "unit": b[2], "justification": b[3]}
+                   for k, b in BOUNDS.items()},
+        "derived": DERIVED_JUSTIFICATION,
+        "fits": {k: {"cost": f["cost"], "de_cost": f["de_cost"], "polish_cost": f["polish_cost"],
+                     "generations": f["de_generations"], "evaluations": f["evaluations"],
+                     "elapsed_s": f["elapsed_s"], "optimum": dict(zip(NAMES, f["x"])),
+                     "derived": f["info"]["derived"] if f["info"] else None,
+                     "figures": f["info"]["figures"] if f["info"] else None,
+                     "residuals": f["info"]["residuals"] if f["info"] else None,
+                     "penalties": f["info"]["penalties"] if f["info"] else None}
+                 for k, f in fits.items()},
+        "chosen_mrp": chosen,
+        "design": {**design, "cost": cost_rounded,
+                   "figures_fit_rate": info_rounded["figures"] if info_rounded else None},
+        "config": {k: cfg[k] for k in ("geometry", "legs", "platform")} | {"mrp": cfg["workspace"]["mrp"]},
+        "reached": reached,
+        "residuals": {k: (reached[k] - t) / abs(t) for k, t in TARGETS.items()},
+        "within_tolerance": {k: abs(reached[k] - t) / abs(t) <= TOLERANCE for k, t in TARGETS.items()},
+        "verification": ver,
+        "sensitivity": sens,
+        "alternative_reading": alternative,
+        "static_lower_bound": lower_bound,
+        "settings": {"seed": args.seed, "maxiter": args.maxiter, "popsize": args.popsize,
+                     "rate": args.rate, "mrp": args.mrp, "static_reading": args.static_reading,
+                     "reach": args.reach,
+                     "design_margin": DESIGN_MARGIN, "regularization": REG_WEIGHT,
+                     "band": BAND, "hard_weight": HARD_WEIGHT,
+                     "soft_targets": list(soft)},
+        "elapsed_s": time.perf_counter() - t0,
+    }
+    fitj = _jsonable(fitj)
+    atomic_write_json(args.out, fitj)
+    log(f"wrote {args.out}")
+    if args.docs:
+        write_docs(Path(args.docs), docs_block(fitj))
+        log(f"wrote the fit tables into {args.docs}")
+    if args.write_toml:
+        write_toml(cfg)
+        log(f"wrote {default_config_path()}")
+    log("reached (analytic, 1 kHz): " + ", ".join(
+        f"{k} {reached[k] / 1e3:.2f} kN ({100 * fitj['residuals'][k]:+.1f} %)" for k in TARGETS)
+        + f"; critical {a['critical_trajectory']}; stroke margins "
+        f"{100 * ver['stroke_margin_min']:.1f} % / {100 * ver['stroke_margin_max']:.1f} %; "
+        f"static on trajectory poses {a['static_max_trajectory_poses'] / 1e3:.2f} kN; "
+        f"total {fitj['elapsed_s']:.0f} s")
+    return 0
+
+
+def write_toml(cfg: dict[str, Any]) -> None:
+    """The design values into the built-in fum.toml (values only, comments kept)."""
+    path = default_config_path()
+    text = update_toml(path.read_text(), toml_updates(cfg))
+    params_from_dict(_toml_loads(text))  # must stay valid
+    atomic_write_text(path, text)
+
+
+def _toml_loads(text: str) -> dict[str, Any]:
+    if sys.version_info >= (3, 11):
+        import tomllib
+    else:  # pragma: no cover
+        import tomli as tomllib
+    return tomllib.loads(text)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -125,19 +125,27 @@ def plot_statistics_bars(stats: dict[str, dict[str, Any]], path: str | Path) -> 
 
 
 def plot_static_forces(static: dict[str, dict[str, Any]], path: str | Path) -> Path:
-    """Distribution of the actuator forces at rest over the workspace grid, without and
-    with the PWCS (all reachable poses, all six actuators)."""
+    """Distribution of the actuator forces at rest, without and with the PWCS: over the
+    poses the standard trajectories visit (left, whose maximum is the maximum static
+    force) and over the reachable poses of the workspace grid (right)."""
     plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(9, 4.5))
-    for case, color, label in (("without_pwcs", "#d62728", "without PWCS"),
-                               ("with_pwcs", "#1f77b4", "with PWCS")):
-        s = static[case]["workspace_grid"]
-        f = s["forces"][s["reachable"], :6].ravel() / 1e3
-        ax.hist(f, bins=60, color=color, alpha=0.55, label=f"{label} (max {f.max():.2f} kN)")
-    ax.axvline(0.0, color="black", lw=0.8)
-    ax.set_xlabel("actuator force at rest (kN, + pushing)")
-    ax.set_ylabel("count (poses x actuators)")
-    ax.set_title("static forces over the workspace grid (all DoF at -range, 0, +range)")
-    ax.legend(fontsize=9)
-    ax.grid(True, alpha=0.3)
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.5), sharey=False)
+    titles = {"trajectory_poses": "poses of the standard trajectories",
+              "workspace_grid": "workspace grid (3^6 poses incl. corners)"}
+    for ax, key in zip(axes, ("trajectory_poses", "workspace_grid")):
+        for case, color, label in (("without_pwcs", "#d62728", "without PWCS"),
+                                   ("with_pwcs", "#1f77b4", "with PWCS")):
+            s = static[case][key]
+            f = s["forces"][s["reachable"], :6].ravel() / 1e3
+            if f.size:
+                ax.hist(f, bins=60, color=color, alpha=0.55, label=f"{label} (max {f.max():.2f} kN)")
+        n_out = int((~static["without_pwcs"][key]["reachable"]).sum())
+        extra = f";\n{n_out} poses outside the stroke left out" if n_out else ""
+        ax.axvline(0.0, color="black", lw=0.8)
+        ax.set_xlabel("actuator force at rest (kN, + pushing)")
+        ax.set_ylabel("count (poses x actuators)")
+        ax.set_title(titles[key] + extra, fontsize=10)
+        ax.legend(fontsize=9)
+        ax.grid(True, alpha=0.3)
+    fig.suptitle("static actuator forces")
     return _save(fig, path)

@@ -118,8 +118,8 @@ def study_summary_markdown(results: dict[str, Any]) -> str:
     lines += ["", "## Static forces (at rest)", "",
               "| poses | max without PWCS | max with PWCS | worst pose without PWCS [x y z roll pitch yaw] | unreachable |",
               "|---|---|---|---|---|"]
-    for key, label in (("workspace_grid", "workspace grid (incl. corners)"),
-                       ("trajectory_poses", "poses of the standard trajectories")):
+    for key, label in (("trajectory_poses", "poses of the standard trajectories (the maximum static force)"),
+                       ("workspace_grid", "workspace grid (incl. corners)")):
         a, b = s["without_pwcs"][key], s["with_pwcs"][key]
         pose = ", ".join(f"{v:.3f}" for v in a["worst_pose"][:3]) + ", " + \
             ", ".join(f"{np.degrees(v):.1f} deg" for v in a["worst_pose"][3:])

@@ -11,10 +11,12 @@ Definitions used throughout (electric actuators 1-6, forces in N, + = pushing):
   ``energy_net`` = integral of the power (J, ~0 for a closed cycle without friction).
 - Critical trajectory: the one with the largest absolute actuator force over all legs
   and samples (without PWCS, as in the paper); the full ranking is kept.
-- Maximum static force: the largest actuator force at rest over the WORKSPACE GRID (every
-  combination of -range, 0, +range of the six DoF: 729 poses including all 64 corners;
-  rotations about the MRP). Also kept: the maximum at rest over every pose the standard
-  trajectories visit (``static_trajectory_poses``).
+- Maximum static force (``static_max_force``): the largest actuator force at rest over
+  every pose the six standard trajectories visit (the paper's "over the poses visited";
+  see docs/reproduction.md for why this reading and not the grid). Also kept
+  (``static_max_force_workspace_grid``): the maximum at rest over the reachable poses of
+  the WORKSPACE GRID (every combination of -range, 0, +range of the six DoF: 729 poses
+  including all 64 corners; rotations about the MRP), with the unreachable ones counted.
 """
 
 from __future__ import annotations
@@ -185,16 +187,17 @@ def run_study(robot: StewartRobot, method: str = "analytic", sample_rate: float 
         "critical_ranking": ranking,
         "critical_ties": [row["trajectory"] for row in ranking[1:]
                           if row["peak_abs_force"] >= (1 - TIE_TOLERANCE) * ranking[0]["peak_abs_force"]],
-        "static_max_force": {case: static[case]["workspace_grid"]["max_force"] for case in CASES},
-        "static_max_force_trajectory_poses": {
-            case: static[case]["trajectory_poses"]["max_force"] for case in CASES},
+        "static_max_force": {case: static[case]["trajectory_poses"]["max_force"] for case in CASES},
+        "static_max_force_workspace_grid": {
+            case: static[case]["workspace_grid"]["max_force"] for case in CASES},
         "static": {case: {k: static_summary(v) for k, v in static[case].items()} for case in CASES},
         "trajectories": stats,
         "definitions": {
-            "static_max_force": f"max electric actuator force at rest over the workspace grid "
-                                f"({grid_points}^6 poses incl. corners, rotations about the MRP)",
-            "static_max_force_trajectory_poses": "max at rest over every pose the six standard "
-                                                 "trajectories visit",
+            "static_max_force": "max electric actuator force at rest over every pose the six "
+                                "standard trajectories visit (the paper's 'over the poses visited')",
+            "static_max_force_workspace_grid": f"max at rest over the reachable poses of the "
+                                               f"workspace grid ({grid_points}^6 poses incl. "
+                                               "corners, rotations about the MRP)",
             "critical_trajectory": "largest absolute electric actuator force, without PWCS",
             "sign": "force + = the actuator pushes the platform away from the base",
         },

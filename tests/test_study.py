@@ -41,18 +41,24 @@ def test_critical_trajectory_is_the_largest_absolute_force(study):
     assert [row["trajectory"] for row in r["critical_ranking"]] == sorted(peaks, key=lambda n: -peaks[n])
 
 
-def test_static_maximum_equals_direct_call_over_the_grid(study):
-    robot = sp.load()
-    grid = workspace_grid(robot.params.workspace, 3)
-    res = actuator_forces(robot, Trajectory.at_rest(grid), "pinocchio", pwcs=False, check_stroke=False)
+def test_static_maxima_equal_direct_calls(study):
+    """static_max_force: at rest over the trajectories' poses; the grid variant: over the
+    reachable poses of the 3^6 grid."""
     from stewart_pin.kinematics import leg_vectors
 
+    robot = sp.load()
     mech = robot.variant(pwcs=False).mechanism
-    _, lengths, _ = leg_vectors(mech, grid)
-    ok = np.all((lengths >= mech.min_length - 1e-12) & (lengths <= mech.max_length + 1e-12), axis=1)
-    expected = res.actuator_forces[ok].max()
-    assert study.results["static_max_force"]["without_pwcs"] == pytest.approx(expected, rel=1e-9)
+    trajs = standard_trajectories(robot.params.workspace, 100.0)
+    visited = np.unique(np.concatenate([t.X for t in trajs.values()]), axis=0)
+    grid = workspace_grid(robot.params.workspace, 3)
     assert len(grid) == 729
+    for poses, key in ((visited, "static_max_force"), (grid, "static_max_force_workspace_grid")):
+        res = actuator_forces(robot, Trajectory.at_rest(poses), "pinocchio", pwcs=False,
+                              check_stroke=False)
+        _, lengths, _ = leg_vectors(mech, poses)
+        ok = np.all((lengths >= mech.min_length - 1e-12) & (lengths <= mech.max_length + 1e-12), axis=1)
+        expected = res.actuator_forces[ok].max()
+        assert study.results[key]["without_pwcs"] == pytest.approx(expected, rel=1e-9), key
 
 
 def test_results_have_the_documented_shape(study):
