@@ -12,7 +12,12 @@ def test_info_prints_the_default_robot(capsys):
     out = capsys.readouterr().out
     assert "robot fum" in out
     assert "leg9" in out and "pneumatic" in out
-    assert "total 3909.0 kg" in out
+    from stewart_pin.geometry import mechanism
+    from stewart_pin.params import load_params
+
+    mech = mechanism(load_params())
+    total = mech.load.mass + mech.cylinder_mass.sum() + mech.piston_mass.sum()
+    assert f"total {total:.1f} kg" in out
 
 
 def test_urdf_writes_three_files(tmp_path, capsys):
@@ -36,9 +41,9 @@ def test_bad_input_exits_2_with_one_line(argv, text, capsys):
 
 
 def test_bad_config_value_is_named(tmp_path, capsys):
-    from stewart_pin.params import default_config_path
+    from .conftest import REFERENCE_ROBOT
 
-    bad = default_config_path().read_text().replace("stroke = 0.90", "stroke = -0.90")
+    bad = REFERENCE_ROBOT.read_text().replace("stroke = 0.90", "stroke = -0.90")
     path = tmp_path / "bad.toml"
     path.write_text(bad)
     assert main(["info", "--config", str(path)]) == 2
@@ -95,7 +100,7 @@ def test_forces_and_trajectory_bad_input(argv, text, tmp_path, capsys, monkeypat
 def test_forces_out_of_stroke_names_leg_and_time(tmp_path, capsys):
     csv = tmp_path / "far.csv"
     csv.write_text("t,x,y,z,roll,pitch,yaw\n" + "\n".join(
-        f"{k * 0.1},0,0,{0.1 * k},0,0,0" for k in range(10)) + "\n")
+        f"{k * 0.1},0,0,{0.4 * k},0,0,0" for k in range(10)) + "\n")  # rises 3.6 m
     assert main(["forces", "-t", str(csv), "--out", str(tmp_path / "f.csv")]) == 2
     err = capsys.readouterr().err
     assert "leg 1 at t=" in err and "outside the stroke" in err

@@ -24,7 +24,9 @@ CIRCLES = [(1.6, 0.35), (1.2, 0.30), (1.0, 1.9), (0.5, 0.01), (2.0, 2.0)]
 
 @pytest.fixture(scope="module")
 def params():
-    return load_params()
+    from .conftest import REFERENCE_ROBOT
+
+    return load_params(REFERENCE_ROBOT)
 
 
 def _rz(angle: float) -> np.ndarray:

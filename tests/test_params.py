@@ -21,14 +21,20 @@ from stewart_pin.params import (
 )
 
 
+from .conftest import REFERENCE_ROBOT
+
+# Mutations start from a fixed reference description (tests/data/reference_robot.toml)
+# so that their expected messages do not depend on the calibrated default robot.
+
+
 @pytest.fixture(scope="module")
 def default_dict() -> dict:
-    return tomllib.loads(default_config_path().read_text())
+    return tomllib.loads(REFERENCE_ROBOT.read_text())
 
 
 @pytest.fixture(scope="module")
 def default_params() -> RobotParams:
-    return load_params()
+    return load_params(REFERENCE_ROBOT)
 
 
 def mutated(base: dict, path: str, value=..., delete: bool = False) -> dict:
@@ -46,19 +52,25 @@ def mutated(base: dict, path: str, value=..., delete: bool = False) -> dict:
 
 
 # ------------------------------------------------------------------ the default robot
-def test_default_name_and_gravity(default_params):
-    assert default_params.name == "fum"
-    np.testing.assert_array_equal(default_params.gravity, [0.0, 0.0, -9.81])
+@pytest.fixture(scope="module")
+def fum_params() -> RobotParams:
+    """The built-in default: its published values must be exact whatever the calibration."""
+    return load_params()
 
 
-def test_default_published_payload(default_params):
-    pl = default_params.payload
+def test_default_name_and_gravity(fum_params):
+    assert fum_params.name == "fum"
+    np.testing.assert_array_equal(fum_params.gravity, [0.0, 0.0, -9.81])
+
+
+def test_default_published_payload(fum_params):
+    pl = fum_params.payload
     assert pl.mass == 2400.0
     np.testing.assert_array_equal(pl.com, [0.0, 0.0, 1.0])
     np.testing.assert_array_equal(pl.inertia, np.diag([2890.0, 2890.0, 2380.0]))
 
 
-def test_default_workspace_table_in_si(default_params):
+def test_default_workspace_table_in_si(fum_params):
     # method section 6, Table 2: linear rows in m, m/s, m/s^2; angular rows in deg.
     table = {
         "surge": (0.35, 0.6, 4.0),
@@ -68,18 +80,18 @@ def test_default_workspace_table_in_si(default_params):
         "pitch": (15.0, 25.0, 200.0),
         "yaw": (25.0, 32.0, 220.0),
     }
-    ws = default_params.workspace
+    ws = fum_params.workspace
     for dof in DOF_NAMES:
         expected = table[dof]
         if dof in ("roll", "pitch", "yaw"):
             expected = tuple(v * math.pi / 180.0 for v in expected)
         row = ws.limits(dof)
         assert (row.range, row.max_velocity, row.max_acceleration) == expected, dof
-    np.testing.assert_array_equal(ws.mrp, np.zeros(3))
+    assert ws.mrp.shape == (3,)  # estimated (docs/reproduction.md)
 
 
-def test_default_pwcs_layout_one(default_params):
-    pw = default_params.pwcs
+def test_default_pwcs_layout_one(fum_params):
+    pw = fum_params.pwcs
     assert pw.enabled
     np.testing.assert_array_equal(pw.alpha, np.radians([0.0, 120.0, 240.0]))
     np.testing.assert_array_equal(pw.beta, np.radians([0.0, 120.0, 240.0]))
@@ -305,7 +317,7 @@ def test_invalid_toml(tmp_path):
 
 
 def test_nan_from_toml_file(tmp_path):
-    text = default_config_path().read_text().replace("zh = 2.0", "zh = nan", 1)
+    text = REFERENCE_ROBOT.read_text().replace("zh = 2.0", "zh = nan", 1)
     assert "zh = nan" in text
     path = tmp_path / "nan.toml"
     path.write_text(text)
