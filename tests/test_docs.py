@@ -1,0 +1,37 @@
+"""Documentation that could go stale: the README's two commands, the config example."""
+
+from __future__ import annotations
+
+import re
+import tomllib
+from pathlib import Path
+
+from stewart_pin.params import params_from_dict
+
+from .conftest import REFERENCE_ROBOT
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _toml_blocks(text: str) -> list[str]:
+    return re.findall(r"```toml\n(.*?)```", text, flags=re.S)
+
+
+def test_config_docs_complete_example_is_the_reference_robot():
+    blocks = _toml_blocks((ROOT / "docs" / "config.md").read_text())
+    complete = [b for b in blocks if b.lstrip().startswith("# A fixed robot description")]
+    assert len(complete) == 1
+    assert tomllib.loads(complete[0]) == tomllib.loads(REFERENCE_ROBOT.read_text())
+    assert params_from_dict(tomllib.loads(complete[0])).name == "reference"
+
+
+def test_readme_opens_with_exactly_two_commands():
+    text = (ROOT / "README.md").read_text()
+    blocks = re.findall(r"^```bash\n(.*?)^```", text, flags=re.S | re.M)
+    assert len(blocks) >= 2
+    install, test = (b.strip() for b in blocks[:2])
+    assert "\n" not in install and "\n" not in test
+    assert 'pip install -e ".[test]"' in install and "stewart-pin study" in install
+    assert "pytest" in test
+    ci = (ROOT / ".ci" / "run").read_text()
+    assert "README.md" in ci  # CI runs exactly these two commands
