@@ -172,3 +172,16 @@ def test_robot_wrapper_and_pinocchio_algorithms_work_on_the_loaded_model():
     iv = m.idx_vs[robot.platform_joint_id]
     assert -1.1 * 9.81 < ddq[iv + 2] < -0.9 * 9.81
     assert np.allclose(ddq[[iv, iv + 1, iv + 3, iv + 4, iv + 5]], 0.0, atol=1e-9)
+
+
+def test_mjcf_loads_in_mujoco_closed_at_home(tmp_path):
+    mujoco = pytest.importorskip("mujoco", reason="MuJoCo not installed (pip install mujoco)")
+    robot = load()
+    path = tmp_path / "fum.xml"
+    path.write_text(generate_mjcf(robot.params))
+    m = mujoco.MjModel.from_xml_path(str(path))
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    assert m.neq == 9 and d.nefc == 27          # nine 3-D point closures
+    assert np.max(np.abs(d.efc_pos)) < 1e-12     # assembled at qpos = 0 (home)
+    assert m.body_mass.sum() == pytest.approx(sum(i.mass for i in robot.model.inertias), rel=1e-12)
