@@ -88,7 +88,9 @@ def _quaternions(R: np.ndarray) -> np.ndarray:
 
 
 def _rotations(angles: np.ndarray) -> np.ndarray:
-    """R = Rz(psi) Ry(theta) Rx(phi), (N, 3, 3)."""
+    """R = Rz(psi) Ry(theta) Rx(phi), (N, 3, 3). Kept apart from
+    :func:`stewart_pin.kinematics.rotation_matrices` on purpose: the Pinocchio route
+    shares no kinematics code with the analytic one."""
     phi, th, psi = angles.T
     c1, s1, c2, s2, c3, s3 = np.cos(phi), np.sin(phi), np.cos(th), np.sin(th), np.cos(psi), np.sin(psi)
     R = np.empty(angles.shape[:1] + (3, 3))

@@ -455,6 +455,26 @@ class StewartRobot:
         """Fresh datas for :attr:`rigid_constraint_models`."""
         return [cm.createData() for cm in self.rigid_constraint_models]
 
+    def constraint_dynamics_setup(self):
+        """``(data, models, datas)`` ready for ``pin.constraintDynamics``: a fresh data, the
+        nine closures as the std-vectors Pinocchio takes, ``initConstraintDynamics`` done."""
+        data = self.model.createData()
+        models = pin.StdVec_RigidConstraintModel()
+        datas = pin.StdVec_RigidConstraintData()
+        for cm in self.rigid_constraint_models:
+            models.append(cm)
+            datas.append(cm.createData())
+        pin.initConstraintDynamics(self.model, data, models, datas)
+        return data, models, datas
+
+    def leg_forces_to_tau(self, forces: np.ndarray) -> np.ndarray:
+        """Generalized forces (nv,) of the leg forces (L,) (N, + extends the leg, leg
+        order 1..L) on the prismatic joints; every other joint gets zero."""
+        tau = np.zeros(self.model.nv)
+        for j, f in zip(list(self.actuated_joint_ids) + list(self.passive_joint_ids), forces):
+            tau[self.model.idx_vs[j]] = f
+        return tau
+
     def variant(self, *, pwcs: bool | None = None, euler_chain: bool | None = None) -> "StewartRobot":
         """The same robot with or without the pneumatic legs, or with the other platform
         joint; built once and cached."""

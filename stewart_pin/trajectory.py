@@ -72,6 +72,7 @@ import numpy as np
 from scipy.interpolate import make_interp_spline
 
 from .errors import TrajectoryError
+from .kinematics import euler_rate_matrix, euler_rate_matrix_dot, rotation_matrices
 from .params import DOF_NAMES, DofLimits, Workspace
 
 __all__ = [
@@ -86,8 +87,6 @@ __all__ = [
     "read_csv",
     "write_csv",
     "resolve_trajectory",
-    "rotation_zyx",
-    "euler_rate_matrix",
     "POSITION_COLUMNS",
     "VELOCITY_COLUMNS",
     "ACCELERATION_COLUMNS",
@@ -219,53 +218,6 @@ def _check_increasing(times: np.ndarray, label: str, column: str = "times") -> N
         )
 
 
-# ----------------------------------------------------------------------------- rotations
-def rotation_zyx(angles) -> np.ndarray:
-    """``R = Rz(psi) Ry(theta) Rx(phi)`` for ``angles[..., :] = [phi, theta, psi]``; shape
-    ``(..., 3, 3)``."""
-    a = np.asarray(angles, dtype=float)
-    cf, sf = np.cos(a[..., 0]), np.sin(a[..., 0])
-    ct, st = np.cos(a[..., 1]), np.sin(a[..., 1])
-    cp, sp = np.cos(a[..., 2]), np.sin(a[..., 2])
-    R = np.empty(a.shape[:-1] + (3, 3))
-    R[..., 0, 0] = cp * ct
-    R[..., 0, 1] = cp * st * sf - sp * cf
-    R[..., 0, 2] = cp * st * cf + sp * sf
-    R[..., 1, 0] = sp * ct
-    R[..., 1, 1] = sp * st * sf + cp * cf
-    R[..., 1, 2] = sp * st * cf - cp * sf
-    R[..., 2, 0] = -st
-    R[..., 2, 1] = ct * sf
-    R[..., 2, 2] = ct * cf
-    return R
-
-
-def euler_rate_matrix(angles, rates=None):
-    """``E`` (..., 3, 3) with ``Omega = E @ [phidot, thetadot, psidot]``; with ``rates``
-    also returns ``Edot`` = dE/dt."""
-    a = np.asarray(angles, dtype=float)
-    ct, st = np.cos(a[..., 1]), np.sin(a[..., 1])
-    cp, sp = np.cos(a[..., 2]), np.sin(a[..., 2])
-    E = np.zeros(a.shape[:-1] + (3, 3))
-    E[..., 0, 0] = cp * ct
-    E[..., 0, 1] = -sp
-    E[..., 1, 0] = sp * ct
-    E[..., 1, 1] = cp
-    E[..., 2, 0] = -st
-    E[..., 2, 2] = 1.0
-    if rates is None:
-        return E
-    r = np.asarray(rates, dtype=float)
-    td, pd = r[..., 1], r[..., 2]
-    Edot = np.zeros_like(E)
-    Edot[..., 0, 0] = -sp * ct * pd - cp * st * td
-    Edot[..., 0, 1] = -cp * pd
-    Edot[..., 1, 0] = cp * ct * pd - sp * st * td
-    Edot[..., 1, 1] = -sp * pd
-    Edot[..., 2, 0] = -ct * td
-    return E, Edot
-
-
 # ----------------------------------------------------------------------------- MRP
 def _mrp_vector(mrp) -> np.ndarray:
     m = np.zeros(3) if mrp is None else np.array(mrp, dtype=float).reshape(-1)
@@ -276,8 +228,9 @@ def _mrp_vector(mrp) -> np.ndarray:
 
 def _platform_origin(t, tdot, tddot, angles, rates, accels, m):
     """Platform-origin displacement and derivatives from the MRP's (module docstring)."""
-    R = rotation_zyx(angles)
-    E, Edot = euler_rate_matrix(angles, rates)
+    R = rotation_matrices(angles)
+    E = euler_rate_matrix(angles)
+    Edot = euler_rate_matrix_dot(angles, rates)
     omega = np.einsum("...ij,...j->...i", E, rates)
     omegadot = np.einsum("...ij,...j->...i", Edot, rates) + np.einsum("...ij,...j->...i", E, accels)
     Rm = R @ m
@@ -477,7 +430,7 @@ def workspace_grid(workspace: Workspace, points_per_axis: int = 3) -> np.ndarray
     grid = np.array(list(product(*axes)), dtype=float)
     m = _mrp_vector(workspace.mrp)
     if np.any(m):
-        grid[:, :3] += m - rotation_zyx(grid[:, 3:]) @ m
+        grid[:, :3] += m - rotation_matrices(grid[:, 3:]) @ m
     return grid
 
 

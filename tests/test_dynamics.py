@@ -149,18 +149,9 @@ def test_forward_constrained_dynamics_reproduces_motion(platform_joint):
     res = actuator_forces(robot, traj, "analytic")
     q, v, a = tree_motion(robot, traj.X, traj.Xdot, traj.Xddot)
     m = robot.model
-    d = m.createData()
-    cms = pin.StdVec_RigidConstraintModel()
-    cds = pin.StdVec_RigidConstraintData()
-    for cm in robot.rigid_constraint_models:
-        cms.append(cm)
-        cds.append(cm.createData())
-    pin.initConstraintDynamics(m, d, cms, cds)
-    sliders = list(robot.actuated_joint_ids) + list(robot.passive_joint_ids)
+    d, cms, cds = robot.constraint_dynamics_setup()
     for k in range(len(traj.times)):
-        tau = np.zeros(m.nv)
-        for j, f in zip(sliders, res.forces[k]):
-            tau[m.idx_vs[j]] = f
+        tau = robot.leg_forces_to_tau(res.forces[k, :robot.n_legs])
         ddq = pin.constraintDynamics(m, d, q[k], v[k], tau, cms, cds,
                                      pin.ProximalSettings(1e-12, 0.0, 1))
         assert np.max(np.abs(ddq - a[k])) < 1e-9 * max(1.0, np.max(np.abs(a[k])))

@@ -157,13 +157,7 @@ def test_robot_wrapper_and_pinocchio_algorithms_work_on_the_loaded_model():
     robot = load(pwcs=False)
     # the loaded model feeds Pinocchio's own constrained dynamics directly
     m = robot.model
-    d = m.createData()
-    cms = pin.StdVec_RigidConstraintModel()
-    cds = pin.StdVec_RigidConstraintData()
-    for cm in robot.rigid_constraint_models:
-        cms.append(cm)
-        cds.append(cm.createData())
-    pin.initConstraintDynamics(m, d, cms, cds)
+    d, cms, cds = robot.constraint_dynamics_setup()
     ddq = pin.constraintDynamics(m, d, robot.q_home, np.zeros(m.nv), np.zeros(m.nv), cms, cds,
                                  pin.ProximalSettings(1e-12, 0.0, 1))
     # unactuated, no PWCS, at rest: free sliders hold nothing, the platform falls at

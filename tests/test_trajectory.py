@@ -11,17 +11,16 @@ import numpy as np
 import pytest
 
 from stewart_pin.errors import TrajectoryError
+from stewart_pin.kinematics import rotation_matrices
 from stewart_pin.params import DOF_NAMES, DofLimits, Workspace
 from stewart_pin.trajectory import (
     CSV_COLUMNS,
     DerivedDerivativesWarning,
     Trajectory,
     about_point,
-    euler_rate_matrix,
     read_csv,
     resolve_trajectory,
     rest_to_rest_profile,
-    rotation_zyx,
     standard_trajectories,
     standard_trajectory,
     workspace_grid,
@@ -182,19 +181,6 @@ def _random_rotation_trajectory(rng, times):
     return Trajectory(times, X, Xdot, Xddot, "random", ())
 
 
-def test_euler_rate_matrix_matches_rotation_derivative():
-    rng = np.random.default_rng(7)
-    ang, rates = rng.uniform(-1, 1, 3), rng.uniform(-1, 1, 3)
-    h = 1e-6
-    Rdot = (rotation_zyx(ang + h * rates) - rotation_zyx(ang - h * rates)) / (2 * h)
-    W = Rdot @ rotation_zyx(ang).T
-    omega = np.array([W[2, 1], W[0, 2], W[1, 0]])
-    E, Edot = euler_rate_matrix(ang, rates)
-    np.testing.assert_allclose(E @ rates, omega, atol=1e-9)
-    Edot_fd = (euler_rate_matrix(ang + h * rates) - euler_rate_matrix(ang - h * rates)) / (2 * h)
-    np.testing.assert_allclose(Edot, Edot_fd, atol=1e-9)
-
-
 def test_about_point_general_rotation():
     rng = np.random.default_rng(20240611)
     dt = 1e-4
@@ -206,7 +192,7 @@ def test_about_point_general_rotation():
     np.testing.assert_array_equal(out.Xdot[:, 3:], mrp_traj.Xdot[:, 3:])
     np.testing.assert_array_equal(out.Xddot[:, 3:], mrp_traj.Xddot[:, 3:])
     P_home = np.array([0.0, 0.0, 1.7])
-    R = rotation_zyx(out.X[:, 3:])
+    R = rotation_matrices(out.X[:, 3:])
     mrp_world = P_home + out.X[:, :3] + R @ m
     np.testing.assert_allclose(mrp_world, P_home + m + mrp_traj.X[:, :3], atol=1e-14)
     P, Pd, Pdd = out.X[:, :3], out.Xdot[:, :3], out.Xddot[:, :3]
@@ -424,7 +410,7 @@ def test_workspace_grid_with_mrp():
     grid = workspace_grid(make_workspace(m))
     plain = workspace_grid(make_workspace())
     np.testing.assert_array_equal(grid[:, 3:], plain[:, 3:])
-    R = rotation_zyx(grid[:, 3:])
+    R = rotation_matrices(grid[:, 3:])
     # the MRP's displacement is the plain grid value
     np.testing.assert_allclose(grid[:, :3] + R @ m - m, plain[:, :3], atol=1e-15)
     assert (0.0,) * 6 in {tuple(r) for r in grid}
