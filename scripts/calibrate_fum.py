@@ -103,8 +103,8 @@ BOUNDS: dict[str, tuple[float, float, str, str]] = {
     "dp": (0.15, 0.50, "m",
            "chord of a platform joint pair; same reasoning for two spherical-joint housings"),
     "zh": (1.80, 3.60, "m",
-           "neutral height between the joint planes; the stroke holding all 64 workspace "
-           "corners (~2 m) plus a dead length needs long legs"),
+           "neutral height between the joint planes of a 2.4 t simulator with ~1 m strokes; "
+           "the upper end allows the ~2 m stroke that all 64 grid corners would need"),
     "cylinder_mass": (35.0, 180.0, "kg",
                       "servo motor + gearbox/belt (20-35 kg) + ball screw and tube of a "
                       "15-20 kN electric actuator with a 0.8-2.5 m stroke (15-140 kg)"),
@@ -573,15 +573,21 @@ def docs_block(fitj: dict[str, Any]) -> str:
     L.append(f"| critical trajectory | roll | {a['critical_trajectory']} | {p['critical_trajectory']} | "
              f"{'met' if crit_ok else 'NOT met'} (next: {second['trajectory']} "
              f"{_kn(second['peak_abs_force'])}) |")
-    for key, label in (("roll_max", "roll: maximum force"), ("roll_min", "roll: minimum force"),
-                       ("static_max", "max static force, 3^6 grid incl. corners (fitted)")):
+    reading = fitj["settings"].get("static_reading", "grid")
+    reach = fitj["settings"].get("reach", "grid")
+    static_rows = (("static_max", "max static force, reachable poses of the 3^6 grid incl. corners",
+                    reading == "grid"),
+                   ("static_max_trajectory_poses", "max static force, poses of the standard "
+                    "trajectories", reading == "trajectory_poses"))
+    for key, label in (("roll_max", "roll: maximum force"), ("roll_min", "roll: minimum force")):
         t = TARGETS[key]
         L.append(f"| {label} | {_kn(t)} | {_kn(a[key])} | {_kn(p[key])} | "
                  f"{100 * (a[key] - t) / abs(t):+.1f} % |")
     t = TARGETS["static_max"]
-    sv = a["static_max_trajectory_poses"]
-    L.append(f"| max static force, poses of the standard trajectories (not fitted) | {_kn(t)} | "
-             f"{_kn(sv)} | {_kn(p['static_max_trajectory_poses'])} | {100 * (sv - t) / t:+.1f} % |")
+    for key, label, fitted in static_rows:
+        sv = a[key]
+        L.append(f"| {label} ({'fitted' if fitted else 'not fitted'}) | {_kn(t)} | "
+                 f"{_kn(sv)} | {_kn(p[key])} | {100 * (sv - t) / t:+.1f} % |")
     worst = max(v["ratio"].values())
     L.append(f"| \\|max\\| >> \\|min\\| in every trajectory | yes | largest \\|min\\|/max = "
              f"{worst:.2f} | | {'met' if worst <= MIN_RATIO else 'NOT met'} (<= {MIN_RATIO}) |")
@@ -592,7 +598,8 @@ def docs_block(fitj: dict[str, Any]) -> str:
              f"min leg {ex['min']['leg']} at {ex['min']['roll_deg']:.1f} deg, "
              f"{ex['min']['roll_rate_deg']:.1f} deg/s, {ex['min']['roll_acc_deg']:.0f} deg/s^2 | | "
              "see text |")
-    L.append(f"| stroke margin (grid + trajectories), min / max end | >= 3 % | "
+    where = "grid + trajectory poses" if reach == "grid" else "trajectory poses"
+    L.append(f"| stroke margin ({where}), min / max end | >= 3 % | "
              f"{100 * v['stroke_margin_min']:.1f} % / {100 * v['stroke_margin_max']:.1f} % | | "
              f"unreachable: {a['unreachable_grid_poses']} grid, {a['unreachable_trajectory_poses']} "
              "trajectory poses |")
@@ -632,7 +639,7 @@ def docs_block(fitj: dict[str, Any]) -> str:
                  ("platform_inertia", "platform_inertia")):
         L.append(f"| {k} (derived) | {d['derived'][k]} kg m^2 | - | {DERIVED_JUSTIFICATION[j]} |")
     L.append(f"| needed leg length range | {d['derived']['needed_min_length']:.3f} - "
-             f"{d['derived']['needed_max_length']:.3f} m | - | over the grid and the trajectories |")
+             f"{d['derived']['needed_max_length']:.3f} m | - | over the poses that must be reachable |")
     pw = v["pwcs_leg_lengths"]
     L.append(f"| PWCS leg lengths (no stroke configured) | {pw['min']:.3f} - {pw['max']:.3f} m | - | "
              "pneumatic legs at Rb, Rp of fum.toml over the same poses |")

@@ -142,7 +142,8 @@ def test_checked_in_files_are_current(tmp_path):
 def test_verification_catches_dropped_inertial():
     params = load_params()
     urdf = generate_urdf(params)
-    bad = urdf.replace('<mass value="60.0"/>', '<mass value="np.float64(60.0)"/>', 1)
+    mass = repr(float(params.legs.cylinder_mass))
+    bad = urdf.replace(f'<mass value="{mass}"/>', f'<mass value="np.float64({mass})"/>', 1)
     assert bad != urdf
     model, _, _ = build_model(bad)
     anchors, _ = closure_constraints(model, 9)

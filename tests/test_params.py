@@ -112,16 +112,17 @@ def test_default_geometry_and_limits(default_params):
     assert np.all((lengths >= g.min_length) & (lengths <= g.max_length))
 
 
-def test_load_by_name_path_dict_and_params(default_dict, default_params):
+def test_load_by_name_path_dict_and_params(fum_params):
+    fum_dict = tomllib.loads(default_config_path().read_text())
     by_name = load_params("fum")
     by_path = load_params(default_config_path())
-    by_dict = load_params(default_dict)
-    assert load_params(default_params) is default_params
+    by_dict = load_params(fum_dict)
+    assert load_params(fum_params) is fum_params
     for p in (by_name, by_path, by_dict):
-        np.testing.assert_array_equal(p.geometry.base_joints, default_params.geometry.base_joints)
+        np.testing.assert_array_equal(p.geometry.base_joints, fum_params.geometry.base_joints)
         assert p.payload.mass == 2400.0
     # the raw description round-trips
-    assert params_to_dict(by_dict) == default_dict
+    assert params_to_dict(by_dict) == fum_dict
 
 
 def test_moving_load_combines_platform_and_payload(default_params):

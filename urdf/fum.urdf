@@ -32,14 +32,14 @@
     <visual>
       <origin rpy="0 0 0" xyz="0 0 -0.02"/>
       <geometry>
-        <cylinder length="0.04" radius="1.75"/>
+        <cylinder length="0.04" radius="2.0340000000000003"/>
       </geometry>
       <material name="base"/>
     </visual>
     <collision>
       <origin rpy="0 0 0" xyz="0 0 -0.02"/>
       <geometry>
-        <cylinder length="0.04" radius="1.75"/>
+        <cylinder length="0.04" radius="2.0340000000000003"/>
       </geometry>
     </collision>
   </link>
@@ -55,21 +55,21 @@
   </joint>
   <link name="platform">
     <inertial>
-      <origin rpy="0 0 0" xyz="0.0 0.0 0.15"/>
-      <mass value="900.0"/>
-      <inertia ixx="450.0" ixy="0.0" ixz="0.0" iyy="450.0" iyz="0.0" izz="800.0"/>
+      <origin rpy="0 0 0" xyz="0.0 0.0 0.249"/>
+      <mass value="400.0"/>
+      <inertia ixx="287.0" ixy="0.0" ixz="0.0" iyy="287.0" iyz="0.0" izz="574.0"/>
     </inertial>
     <visual>
       <origin rpy="0 0 0" xyz="0 0 -0.02"/>
       <geometry>
-        <cylinder length="0.04" radius="1.3000000000000003"/>
+        <cylinder length="0.04" radius="1.106"/>
       </geometry>
       <material name="platform"/>
     </visual>
     <collision>
       <origin rpy="0 0 0" xyz="0 0 -0.02"/>
       <geometry>
-        <cylinder length="0.04" radius="1.3000000000000003"/>
+        <cylinder length="0.04" radius="1.106"/>
       </geometry>
     </collision>
   </link>
@@ -96,54 +96,54 @@
   <joint name="leg1_u1" type="revolute">
     <parent link="world"/>
     <child link="leg1_ujoint"/>
-    <origin rpy="-0.5276825396426399 0.0 -1.3600516019798412" xyz="-1.2898275754155217 0.946754892090723 0.0"/>
+    <origin rpy="-0.5672735136085567 0.0 -1.6259699981020066" xyz="-1.546270970955011 1.0763373469232809 0.0"/>
     <axis xyz="1 0 0"/>
     <limit effort="0" lower="-1.5707963267948966" upper="1.5707963267948966" velocity="10"/>
   </joint>
   <link name="leg1_cylinder">
     <inertial>
-      <origin rpy="0 0 0" xyz="0 0 0.45"/>
-      <mass value="60.0"/>
-      <inertia ixx="6.0" ixy="0" ixz="0" iyy="6.0" iyz="0" izz="0.15"/>
+      <origin rpy="0 0 0" xyz="0 0 0.897"/>
+      <mass value="88.0"/>
+      <inertia ixx="40.16" ixy="0" ixz="0" iyy="40.16" iyz="0" izz="0.356"/>
     </inertial>
     <visual>
-      <origin rpy="0 0 0" xyz="0 0 0.9500000000000001"/>
+      <origin rpy="0 0 0" xyz="0 0 1.1425"/>
       <geometry>
-        <cylinder length="1.9000000000000001" radius="0.09"/>
+        <cylinder length="2.285" radius="0.09"/>
       </geometry>
       <material name="electric"/>
     </visual>
     <collision>
-      <origin rpy="0 0 0" xyz="0 0 0.9500000000000001"/>
+      <origin rpy="0 0 0" xyz="0 0 1.1425"/>
       <geometry>
-        <cylinder length="1.9000000000000001" radius="0.09"/>
+        <cylinder length="2.285" radius="0.09"/>
       </geometry>
     </collision>
   </link>
   <joint name="leg1_u2" type="revolute">
     <parent link="leg1_ujoint"/>
     <child link="leg1_cylinder"/>
-    <origin rpy="0.0 0.0 0.0" xyz="0 0 0"/>
+    <origin rpy="0.0 3.469446951953614e-18 0.0" xyz="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit effort="0" lower="-1.5707963267948966" upper="1.5707963267948966" velocity="10"/>
   </joint>
   <link name="leg1_piston">
     <inertial>
-      <origin rpy="0 0 0" xyz="0 0 -0.55"/>
+      <origin rpy="0 0 0" xyz="0 0 -0.42"/>
       <mass value="25.0"/>
-      <inertia ixx="3.0" ixy="0" ixz="0" iyy="3.0" iyz="0" izz="0.03"/>
+      <inertia ixx="1.46" ixy="0" ixz="0" iyy="1.46" iyz="0" izz="0.02"/>
     </inertial>
     <visual>
-      <origin rpy="0 0 0" xyz="0 0 -0.49999999999999994"/>
+      <origin rpy="0 0 0" xyz="0 0 -0.36700000000000016"/>
       <geometry>
-        <cylinder length="0.9999999999999999" radius="0.045"/>
+        <cylinder length="0.7340000000000003" radius="0.045"/>
       </geometry>
       <material name="electric_rod"/>
     </visual>
     <collision>
-      <origin rpy="0 0 0" xyz="0 0 -0.49999999999999994"/>
+      <origin rpy="0 0 0" xyz="0 0 -0.36700000000000016"/>
       <geometry>
-        <cylinder length="0.9999999999999999" radius="0.045"/>
+        <cylinder length="0.7340000000000003" radius="0.045"/>
       </geometry>
     </collision>
   </link>
@@ -152,7 +152,7 @@
     <child link="leg1_piston"/>
     <origin rpy="0 0 0" xyz="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit effort="1000000.0" lower="1.9500000000000002" upper="2.85" velocity="10"/>
+    <limit effort="1000000.0" lower="2.335" upper="2.9690000000000003" velocity="10"/>
   </joint>
   <!-- closure frame A: the spherical-joint centre on the piston (leg tip) -->
   <link name="leg1_tip"/>
@@ -165,54 +165,54 @@
   <joint name="leg2_u1" type="revolute">
     <parent link="world"/>
     <child link="leg2_ujoint"/>
-    <origin rpy="-0.5276825396426399 0.0 -2.82873860280655" xyz="-1.464827575415522 0.6436460007661695 0.0"/>
+    <origin rpy="-0.5672735136085567 0.0 -2.5628202066843846" xyz="-1.7052709709550111 0.8009412685198294 0.0"/>
     <axis xyz="1 0 0"/>
     <limit effort="0" lower="-1.5707963267948966" upper="1.5707963267948966" velocity="10"/>
   </joint>
   <link name="leg2_cylinder">
     <inertial>
-      <origin rpy="0 0 0" xyz="0 0 0.45"/>
-      <mass value="60.0"/>
-      <inertia ixx="6.0" ixy="0" ixz="0" iyy="6.0" iyz="0" izz="0.15"/>
+      <origin rpy="0 0 0" xyz="0 0 0.897"/>
+      <mass value="88.0"/>
+      <inertia ixx="40.16" ixy="0" ixz="0" iyy="40.16" iyz="0" izz="0.356"/>
     </inertial>
     <visual>
-      <origin rpy="0 0 0" xyz="0 0 0.9500000000000001"/>
+      <origin rpy="0 0 0" xyz="0 0 1.1425"/>
       <geometry>
-        <cylinder length="1.9000000000000001" radius="0.09"/>
+        <cylinder length="2.285" radius="0.09"/>
       </geometry>
       <material name="electric"/>
     </visual>
     <collision>
-      <origin rpy="0 0 0" xyz="0 0 0.9500000000000001"/>
+      <origin rpy="0 0 0" xyz="0 0 1.1425"/>
       <geometry>
-        <cylinder length="1.9000000000000001" radius="0.09"/>
+        <cylinder length="2.285" radius="0.09"/>
       </geometry>
     </collision>
   </link>
   <joint name="leg2_u2" type="revolute">
     <parent link="leg2_ujoint"/>
     <child link="leg2_cylinder"/>
-    <origin rpy="0.0 -2.7755575615628914e-17 0.0" xyz="0 0 0"/>
+    <origin rpy="0.0 -2.7755575615628907e-17 0.0" xyz="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit effort="0" lower="-1.5707963267948966" upper="1.5707963267948966" velocity="10"/>
   </joint>
   <link name="leg2_piston">
     <inertial>
-      <origin rpy="0 0 0" xyz="0 0 -0.55"/>
+      <origin rpy="0 0 0" xyz="0 0 -0.42"/>
       <mass value="25.0"/>
-      <inertia ixx="3.0" ixy="0" ixz="0" iyy="3.0" iyz="0" izz="0.03"/>
+      <inertia ixx="1.46" ixy="0" ixz="0" iyy="1.46" iyz="0" izz="0.02"/>
     </inertial>
     <visual>
-      <origin rpy="0 0 0" xyz="0 0 -0.49999999999999994"/>
+      <origin rpy="0 0 0" xyz="0 0 -0.36700000000000016"/>
       <geometry>
-        <cylinder length="0.9999999999999999" radius="0.045"/>
+        <cylinder length="0.7340000000000003" radius="0.045"/>
       </geometry>
       <material name="electric_rod"/>
     </visual>
     <collision>
-      <origin rpy="0 0 0" xyz="0 0 -0.49999999999999994"/>
+      <origin rpy="0 0 0" xyz="0 0 -0.36700000000000016"/>
       <geometry>
-        <cylinder length="0.9999999999999999" radius="0.045"/>
+        <cylinder length="0.7340000000000003" radius="0.045"/>
       </geometry>
     </collision>
   </link>
@@ -221,7 +221,7 @@
     <child link="leg2_piston"/>
     <origin rpy="0 0 0" xyz="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit effort="1000000.0" lower="1.9500000000000002" upper="2.85" velocity="10"/>
+    <limit effort="1000000.0" lower="2.335" upper="2.9690000000000003" velocity="10"/>
   </joint>
   <!-- closure frame A: the spherical-joint centre on the piston (leg tip) -->
   <link name="leg2_tip"/>
@@ -234,54 +234,54 @@
   <joint name="leg3_u1" type="revolute">
     <parent link="world"/>
     <child link="leg3_ujoint"/>
-    <origin rpy="-0.5276825396426402 0.0 0.7343435004133544" xyz="-0.1749999999999999 -1.5904008928568922 0.0"/>
+    <origin rpy="-0.5672735136085568 0.0 0.46842510429118867" xyz="-0.1590000000000006 -1.8772786154431098 0.0"/>
     <axis xyz="1 0 0"/>
     <limit effort="0" lower="-1.5707963267948966" upper="1.5707963267948966" velocity="10"/>
   </joint>
   <link name="leg3_cylinder">
     <inertial>
-      <origin rpy="0 0 0" xyz="0 0 0.45"/>
-      <mass value="60.0"/>
-      <inertia ixx="6.0" ixy="0" ixz="0" iyy="6.0" iyz="0" izz="0.15"/>
+      <origin rpy="0 0 0" xyz="0 0 0.897"/>
+      <mass value="88.0"/>
+      <inertia ixx="40.16" ixy="0" ixz="0" iyy="40.16" iyz="0" izz="0.356"/>
     </inertial>
     <visual>
-      <origin rpy="0 0 0" xyz="0 0 0.9500000000000001"/>
+      <origin rpy="0 0 0" xyz="0 0 1.1425"/>
       <geometry>
-        <cylinder length="1.9000000000000001" radius="0.09"/>
+        <cylinder length="2.285" radius="0.09"/>
       </geometry>
       <material name="electric"/>
     </visual>
     <collision>
-      <origin rpy="0 0 0" xyz="0 0 0.9500000000000001"/>
+      <origin rpy="0 0 0" xyz="0 0 1.1425"/>
       <geometry>
-        <cylinder length="1.9000000000000001" radius="0.09"/>
+        <cylinder length="2.285" radius="0.09"/>
       </geometry>
     </collision>
   </link>
   <joint name="leg3_u2" type="revolute">
     <parent link="leg3_ujoint"/>
     <child link="leg3_cylinder"/>
-    <origin rpy="0.0 -5.5511151231257815e-17 0.0" xyz="0 0 0"/>
+    <origin rpy="0.0 0.0 0.0" xyz="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit effort="0" lower="-1.5707963267948966" upper="1.5707963267948966" velocity="10"/>
   </joint>
   <link name="leg3_piston">
     <inertial>
-      <origin rpy="0 0 0" xyz="0 0 -0.55"/>
+      <origin rpy="0 0 0" xyz="0 0 -0.42"/>
       <mass value="25.0"/>
-      <inertia ixx="3.0" ixy="0" ixz="0" iyy="3.0" iyz="0" izz="0.03"/>
+      <inertia ixx="1.46" ixy="0" ixz="0" iyy="1.46" iyz="0" izz="0.02"/>
     </inertial>
     <visual>
-      <origin rpy="0 0 0" xyz="0 0 -0.49999999999999994"/>
+      <origin rpy="0 0 0" xyz="0 0 -0.36700000000000016"/>
       <geometry>
-        <cylinder length="0.9999999999999999" radius="0.045"/>
+        <cylinder length="0.7340000000000003" radius="0.045"/>
       </geometry>
       <material name="electric_rod"/>
     </visual>
     <collision>
-      <origin rpy="0 0 0" xyz="0 0 -0.49999999999999994"/>
+      <origin rpy="0 0 0" xyz="0 0 -0.36700000000000016"/>
       <geometry>
-        <cylinder length="0.9999999999999999" radius="0.045"/>
+        <cylinder length="0.7340000000000003" radius="0.045"/>
       </geometry>
     </collision>
   </link>
@@ -290,7 +290,7 @@
     <child link="leg3_piston"/>
     <origin rpy="0 0 0" xyz="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit effort="1000000.0" lower="1.9500000000000002" upper="2.85" velocity="10"/>
+    <limit effort="1000000.0" lower="2.335" upper="2.9690000000000003" velocity="10"/>
   </joint>
   <!-- closure frame A: the spherical-joint centre on the piston (leg tip) -->
   <link name="leg3_tip"/>
@@ -303,27 +303,27 @@
   <joint name="leg4_u1" type="revolute">
     <parent link="world"/>
     <child link="leg4_ujoint"/>
-    <origin rpy="-0.5276825396426399 0.0 -0.7343435004133547" xyz="0.17499999999999952 -1.5904008928568922 0.0"/>
+    <origin rpy="-0.5672735136085563 0.0 -0.4684251042911889" xyz="0.15900000000000017 -1.8772786154431098 0.0"/>
     <axis xyz="1 0 0"/>
     <limit effort="0" lower="-1.5707963267948966" upper="1.5707963267948966" velocity="10"/>
   </joint>
   <link name="leg4_cylinder">
     <inertial>
-      <origin rpy="0 0 0" xyz="0 0 0.45"/>
-      <mass value="60.0"/>
-      <inertia ixx="6.0" ixy="0" ixz="0" iyy="6.0" iyz="0" izz="0.15"/>
+      <origin rpy="0 0 0" xyz="0 0 0.897"/>
+      <mass value="88.0"/>
+      <inertia ixx="40.16" ixy="0" ixz="0" iyy="40.16" iyz="0" izz="0.356"/>
     </inertial>
     <visual>
-      <origin rpy="0 0 0" xyz="0 0 0.9500000000000001"/>
+      <origin rpy="0 0 0" xyz="0 0 1.1425"/>
       <geometry>
-        <cylinder length="1.9000000000000001" radius="0.09"/>
+        <cylinder length="2.285" radius="0.09"/>
       </geometry>
       <material name="electric"/>
     </visual>
     <collision>
-      <origin rpy="0 0 0" xyz="0 0 0.9500000000000001"/>
+      <origin rpy="0 0 0" xyz="0 0 1.1425"/>
       <geometry>
-        <cylinder length="1.9000000000000001" radius="0.09"/>
+        <cylinder length="2.285" radius="0.09"/>
       </geometry>
     </collision>
   </link>
@@ -336,21 +336,21 @@
   </joint>
   <link name="leg4_piston">
     <inertial>
-      <origin rpy="0 0 0" xyz="0 0 -0.55"/>
+      <origin rpy="0 0 0" xyz="0 0 -0.42"/>
       <mass value="25.0"/>
-      <inertia ixx="3.0" ixy="0" ixz="0" iyy="3.0" iyz="0" izz="0.03"/>
+      <inertia ixx="1.46" ixy="0" ixz="0" iyy="1.46" iyz="0" izz="0.02"/>
     </inertial>
     <visual>
-      <origin rpy="0 0 0" xyz="0 0 -0.49999999999999994"/>
+      <origin rpy="0 0 0" xyz="0 0 -0.36700000000000016"/>
       <geometry>
-        <cylinder length="0.9999999999999999" radius="0.045"/>
+        <cylinder length="0.7340000000000003" radius="0.045"/>
       </geometry>
       <material name="electric_rod"/>
     </visual>
     <collision>
-      <origin rpy="0 0 0" xyz="0 0 -0.49999999999999994"/>
+      <origin rpy="0 0 0" xyz="0 0 -0.36700000000000016"/>
       <geometry>
-        <cylinder length="0.9999999999999999" radius="0.045"/>
+        <cylinder length="0.7340000000000003" radius="0.045"/>
       </geometry>
     </collision>
   </link>
@@ -359,7 +359,7 @@
     <child link="leg4_piston"/>
     <origin rpy="0 0 0" xyz="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit effort="1000000.0" lower="1.9500000000000002" upper="2.85" velocity="10"/>
+    <limit effort="1000000.0" lower="2.335" upper="2.9690000000000003" velocity="10"/>
   </joint>
   <!-- closure frame A: the spherical-joint centre on the piston (leg tip) -->
   <link name="leg4_tip"/>
@@ -372,54 +372,54 @@
   <joint name="leg5_u1" type="revolute">
     <parent link="world"/>
     <child link="leg5_ujoint"/>
-    <origin rpy="-0.5276825396426403 -0.0 2.8287386028065495" xyz="1.464827575415522 0.6436460007661692 0.0"/>
+    <origin rpy="-0.5672735136085572 -0.0 2.562820206684385" xyz="1.705270970955011 0.8009412685198298 0.0"/>
     <axis xyz="1 0 0"/>
     <limit effort="0" lower="-1.5707963267948966" upper="1.5707963267948966" velocity="10"/>
   </joint>
   <link name="leg5_cylinder">
     <inertial>
-      <origin rpy="0 0 0" xyz="0 0 0.45"/>
-      <mass value="60.0"/>
-      <inertia ixx="6.0" ixy="0" ixz="0" iyy="6.0" iyz="0" izz="0.15"/>
+      <origin rpy="0 0 0" xyz="0 0 0.897"/>
+      <mass value="88.0"/>
+      <inertia ixx="40.16" ixy="0" ixz="0" iyy="40.16" iyz="0" izz="0.356"/>
     </inertial>
     <visual>
-      <origin rpy="0 0 0" xyz="0 0 0.9500000000000001"/>
+      <origin rpy="0 0 0" xyz="0 0 1.1425"/>
       <geometry>
-        <cylinder length="1.9000000000000001" radius="0.09"/>
+        <cylinder length="2.285" radius="0.09"/>
       </geometry>
       <material name="electric"/>
     </visual>
     <collision>
-      <origin rpy="0 0 0" xyz="0 0 0.9500000000000001"/>
+      <origin rpy="0 0 0" xyz="0 0 1.1425"/>
       <geometry>
-        <cylinder length="1.9000000000000001" radius="0.09"/>
+        <cylinder length="2.285" radius="0.09"/>
       </geometry>
     </collision>
   </link>
   <joint name="leg5_u2" type="revolute">
     <parent link="leg5_ujoint"/>
     <child link="leg5_cylinder"/>
-    <origin rpy="0.0 0.0 0.0" xyz="0 0 0"/>
+    <origin rpy="0.0 2.775557561562892e-17 0.0" xyz="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit effort="0" lower="-1.5707963267948966" upper="1.5707963267948966" velocity="10"/>
   </joint>
   <link name="leg5_piston">
     <inertial>
-      <origin rpy="0 0 0" xyz="0 0 -0.55"/>
+      <origin rpy="0 0 0" xyz="0 0 -0.42"/>
       <mass value="25.0"/>
-      <inertia ixx="3.0" ixy="0" ixz="0" iyy="3.0" iyz="0" izz="0.03"/>
+      <inertia ixx="1.46" ixy="0" ixz="0" iyy="1.46" iyz="0" izz="0.02"/>
     </inertial>
     <visual>
-      <origin rpy="0 0 0" xyz="0 0 -0.49999999999999994"/>
+      <origin rpy="0 0 0" xyz="0 0 -0.36700000000000016"/>
       <geometry>
-        <cylinder length="0.9999999999999999" radius="0.045"/>
+        <cylinder length="0.7340000000000003" radius="0.045"/>
       </geometry>
       <material name="electric_rod"/>
     </visual>
     <collision>
-      <origin rpy="0 0 0" xyz="0 0 -0.49999999999999994"/>
+      <origin rpy="0 0 0" xyz="0 0 -0.36700000000000016"/>
       <geometry>
-        <cylinder length="0.9999999999999999" radius="0.045"/>
+        <cylinder length="0.7340000000000003" radius="0.045"/>
       </geometry>
     </collision>
   </link>
@@ -428,7 +428,7 @@
     <child link="leg5_piston"/>
     <origin rpy="0 0 0" xyz="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit effort="1000000.0" lower="1.9500000000000002" upper="2.85" velocity="10"/>
+    <limit effort="1000000.0" lower="2.335" upper="2.9690000000000003" velocity="10"/>
   </joint>
   <!-- closure frame A: the spherical-joint centre on the piston (leg tip) -->
   <link name="leg5_tip"/>
@@ -441,54 +441,54 @@
   <joint name="leg6_u1" type="revolute">
     <parent link="world"/>
     <child link="leg6_ujoint"/>
-    <origin rpy="-0.5276825396426398 0.0 1.3600516019798414" xyz="1.2898275754155215 0.9467548920907234 0.0"/>
+    <origin rpy="-0.5672735136085568 -0.0 1.6259699981020064" xyz="1.5462709709550113 1.0763373469232804 0.0"/>
     <axis xyz="1 0 0"/>
     <limit effort="0" lower="-1.5707963267948966" upper="1.5707963267948966" velocity="10"/>
   </joint>
   <link name="leg6_cylinder">
     <inertial>
-      <origin rpy="0 0 0" xyz="0 0 0.45"/>
-      <mass value="60.0"/>
-      <inertia ixx="6.0" ixy="0" ixz="0" iyy="6.0" iyz="0" izz="0.15"/>
+      <origin rpy="0 0 0" xyz="0 0 0.897"/>
+      <mass value="88.0"/>
+      <inertia ixx="40.16" ixy="0" ixz="0" iyy="40.16" iyz="0" izz="0.356"/>
     </inertial>
     <visual>
-      <origin rpy="0 0 0" xyz="0 0 0.9500000000000001"/>
+      <origin rpy="0 0 0" xyz="0 0 1.1425"/>
       <geometry>
-        <cylinder length="1.9000000000000001" radius="0.09"/>
+        <cylinder length="2.285" radius="0.09"/>
       </geometry>
       <material name="electric"/>
     </visual>
     <collision>
-      <origin rpy="0 0 0" xyz="0 0 0.9500000000000001"/>
+      <origin rpy="0 0 0" xyz="0 0 1.1425"/>
       <geometry>
-        <cylinder length="1.9000000000000001" radius="0.09"/>
+        <cylinder length="2.285" radius="0.09"/>
       </geometry>
     </collision>
   </link>
   <joint name="leg6_u2" type="revolute">
     <parent link="leg6_ujoint"/>
     <child link="leg6_cylinder"/>
-    <origin rpy="0.0 0.0 0.0" xyz="0 0 0"/>
+    <origin rpy="0.0 -3.469446951953614e-18 0.0" xyz="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit effort="0" lower="-1.5707963267948966" upper="1.5707963267948966" velocity="10"/>
   </joint>
   <link name="leg6_piston">
     <inertial>
-      <origin rpy="0 0 0" xyz="0 0 -0.55"/>
+      <origin rpy="0 0 0" xyz="0 0 -0.42"/>
       <mass value="25.0"/>
-      <inertia ixx="3.0" ixy="0" ixz="0" iyy="3.0" iyz="0" izz="0.03"/>
+      <inertia ixx="1.46" ixy="0" ixz="0" iyy="1.46" iyz="0" izz="0.02"/>
     </inertial>
     <visual>
-      <origin rpy="0 0 0" xyz="0 0 -0.49999999999999994"/>
+      <origin rpy="0 0 0" xyz="0 0 -0.36700000000000016"/>
       <geometry>
-        <cylinder length="0.9999999999999999" radius="0.045"/>
+        <cylinder length="0.7340000000000003" radius="0.045"/>
       </geometry>
       <material name="electric_rod"/>
     </visual>
     <collision>
-      <origin rpy="0 0 0" xyz="0 0 -0.49999999999999994"/>
+      <origin rpy="0 0 0" xyz="0 0 -0.36700000000000016"/>
       <geometry>
-        <cylinder length="0.9999999999999999" radius="0.045"/>
+        <cylinder length="0.7340000000000003" radius="0.045"/>
       </geometry>
     </collision>
   </link>
@@ -497,7 +497,7 @@
     <child link="leg6_piston"/>
     <origin rpy="0 0 0" xyz="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit effort="1000000.0" lower="1.9500000000000002" upper="2.85" velocity="10"/>
+    <limit effort="1000000.0" lower="2.335" upper="2.9690000000000003" velocity="10"/>
   </joint>
   <!-- closure frame A: the spherical-joint centre on the piston (leg tip) -->
   <link name="leg6_tip"/>
@@ -510,43 +510,43 @@
   <joint name="leg1_anchor_fixed" type="fixed">
     <parent link="platform"/>
     <child link="leg1_anchor"/>
-    <origin rpy="0 0 0" xyz="-0.15 1.1905880899790657 0.0"/>
+    <origin rpy="0 0 0" xyz="-0.127 0.9979514016223435 0.0"/>
   </joint>
   <link name="leg2_anchor"/>
   <joint name="leg2_anchor_fixed" type="fixed">
     <parent link="platform"/>
     <child link="leg2_anchor"/>
-    <origin rpy="0 0 0" xyz="-1.1060795313650642 -0.4653902344218667 0.0"/>
+    <origin rpy="0 0 0" xyz="-0.9277512655472366 -0.3889904745305478 0.0"/>
   </joint>
   <link name="leg3_anchor"/>
   <joint name="leg3_anchor_fixed" type="fixed">
     <parent link="platform"/>
     <child link="leg3_anchor"/>
-    <origin rpy="0 0 0" xyz="-0.9560795313650641 -0.7251978555571984 0.0"/>
+    <origin rpy="0 0 0" xyz="-0.8007512655472366 -0.6089609270917953 0.0"/>
   </joint>
   <link name="leg4_anchor"/>
   <joint name="leg4_anchor_fixed" type="fixed">
     <parent link="platform"/>
     <child link="leg4_anchor"/>
-    <origin rpy="0 0 0" xyz="0.9560795313650636 -0.7251978555571991 0.0"/>
+    <origin rpy="0 0 0" xyz="0.8007512655472363 -0.6089609270917958 0.0"/>
   </joint>
   <link name="leg5_anchor"/>
   <joint name="leg5_anchor_fixed" type="fixed">
     <parent link="platform"/>
     <child link="leg5_anchor"/>
-    <origin rpy="0 0 0" xyz="1.1060795313650638 -0.46539023442186755 0.0"/>
+    <origin rpy="0 0 0" xyz="0.9277512655472364 -0.38899047453054847 0.0"/>
   </joint>
   <link name="leg6_anchor"/>
   <joint name="leg6_anchor_fixed" type="fixed">
     <parent link="platform"/>
     <child link="leg6_anchor"/>
-    <origin rpy="0 0 0" xyz="0.15000000000000036 1.1905880899790657 0.0"/>
+    <origin rpy="0 0 0" xyz="0.1270000000000003 0.9979514016223435 0.0"/>
   </joint>
   <link name="leg7_ujoint"/>
   <joint name="leg7_u1" type="revolute">
     <parent link="world"/>
     <child link="leg7_ujoint"/>
-    <origin rpy="-0.2683662109059068 -0.0 3.141592653589793" xyz="-0.0 1.45 0.0"/>
+    <origin rpy="-0.24170656165287663 -0.0 3.141592653589793" xyz="-0.0 1.45 0.0"/>
     <axis xyz="1 0 0"/>
     <limit effort="0" lower="-1.5707963267948966" upper="1.5707963267948966" velocity="10"/>
   </joint>
@@ -557,16 +557,16 @@
       <inertia ixx="2.0" ixy="0" ixz="0" iyy="2.0" iyz="0" izz="0.05"/>
     </inertial>
     <visual>
-      <origin rpy="0 0 0" xyz="0 0 0.5704178840990174"/>
+      <origin rpy="0 0 0" xyz="0 0 0.6318935734164417"/>
       <geometry>
-        <cylinder length="1.1408357681980348" radius="0.07"/>
+        <cylinder length="1.2637871468328834" radius="0.07"/>
       </geometry>
       <material name="pneumatic"/>
     </visual>
     <collision>
-      <origin rpy="0 0 0" xyz="0 0 0.5704178840990174"/>
+      <origin rpy="0 0 0" xyz="0 0 0.6318935734164417"/>
       <geometry>
-        <cylinder length="1.1408357681980348" radius="0.07"/>
+        <cylinder length="1.2637871468328834" radius="0.07"/>
       </geometry>
     </collision>
   </link>
@@ -584,16 +584,16 @@
       <inertia ixx="0.8" ixy="0" ixz="0" iyy="0.8" iyz="0" izz="0.01"/>
     </inertial>
     <visual>
-      <origin rpy="0 0 0" xyz="0 0 -0.5704178840990174"/>
+      <origin rpy="0 0 0" xyz="0 0 -0.6318935734164417"/>
       <geometry>
-        <cylinder length="1.1408357681980348" radius="0.03"/>
+        <cylinder length="1.2637871468328834" radius="0.03"/>
       </geometry>
       <material name="pneumatic_rod"/>
     </visual>
     <collision>
-      <origin rpy="0 0 0" xyz="0 0 -0.5704178840990174"/>
+      <origin rpy="0 0 0" xyz="0 0 -0.6318935734164417"/>
       <geometry>
-        <cylinder length="1.1408357681980348" radius="0.03"/>
+        <cylinder length="1.2637871468328834" radius="0.03"/>
       </geometry>
     </collision>
   </link>
@@ -615,7 +615,7 @@
   <joint name="leg8_u1" type="revolute">
     <parent link="world"/>
     <child link="leg8_ujoint"/>
-    <origin rpy="-0.26836621090590684 0.0 -1.0471975511965983" xyz="-1.255736835487436 -0.7249999999999996 0.0"/>
+    <origin rpy="-0.2417065616528764 0.0 -1.0471975511965983" xyz="-1.255736835487436 -0.7249999999999996 0.0"/>
     <axis xyz="1 0 0"/>
     <limit effort="0" lower="-1.5707963267948966" upper="1.5707963267948966" velocity="10"/>
   </joint>
@@ -626,16 +626,16 @@
       <inertia ixx="2.0" ixy="0" ixz="0" iyy="2.0" iyz="0" izz="0.05"/>
     </inertial>
     <visual>
-      <origin rpy="0 0 0" xyz="0 0 0.5704178840990174"/>
+      <origin rpy="0 0 0" xyz="0 0 0.6318935734164417"/>
       <geometry>
-        <cylinder length="1.1408357681980348" radius="0.07"/>
+        <cylinder length="1.2637871468328834" radius="0.07"/>
       </geometry>
       <material name="pneumatic"/>
     </visual>
     <collision>
-      <origin rpy="0 0 0" xyz="0 0 0.5704178840990174"/>
+      <origin rpy="0 0 0" xyz="0 0 0.6318935734164417"/>
       <geometry>
-        <cylinder length="1.1408357681980348" radius="0.07"/>
+        <cylinder length="1.2637871468328834" radius="0.07"/>
       </geometry>
     </collision>
   </link>
@@ -653,16 +653,16 @@
       <inertia ixx="0.8" ixy="0" ixz="0" iyy="0.8" iyz="0" izz="0.01"/>
     </inertial>
     <visual>
-      <origin rpy="0 0 0" xyz="0 0 -0.5704178840990174"/>
+      <origin rpy="0 0 0" xyz="0 0 -0.6318935734164417"/>
       <geometry>
-        <cylinder length="1.1408357681980348" radius="0.03"/>
+        <cylinder length="1.2637871468328834" radius="0.03"/>
       </geometry>
       <material name="pneumatic_rod"/>
     </visual>
     <collision>
-      <origin rpy="0 0 0" xyz="0 0 -0.5704178840990174"/>
+      <origin rpy="0 0 0" xyz="0 0 -0.6318935734164417"/>
       <geometry>
-        <cylinder length="1.1408357681980348" radius="0.03"/>
+        <cylinder length="1.2637871468328834" radius="0.03"/>
       </geometry>
     </collision>
   </link>
@@ -684,7 +684,7 @@
   <joint name="leg9_u1" type="revolute">
     <parent link="world"/>
     <child link="leg9_ujoint"/>
-    <origin rpy="-0.26836621090590684 0.0 1.0471975511965972" xyz="1.2557368354874356 -0.7250000000000006 0.0"/>
+    <origin rpy="-0.2417065616528766 0.0 1.0471975511965972" xyz="1.2557368354874356 -0.7250000000000006 0.0"/>
     <axis xyz="1 0 0"/>
     <limit effort="0" lower="-1.5707963267948966" upper="1.5707963267948966" velocity="10"/>
   </joint>
@@ -695,23 +695,23 @@
       <inertia ixx="2.0" ixy="0" ixz="0" iyy="2.0" iyz="0" izz="0.05"/>
     </inertial>
     <visual>
-      <origin rpy="0 0 0" xyz="0 0 0.5704178840990174"/>
+      <origin rpy="0 0 0" xyz="0 0 0.6318935734164417"/>
       <geometry>
-        <cylinder length="1.1408357681980348" radius="0.07"/>
+        <cylinder length="1.2637871468328834" radius="0.07"/>
       </geometry>
       <material name="pneumatic"/>
     </visual>
     <collision>
-      <origin rpy="0 0 0" xyz="0 0 0.5704178840990174"/>
+      <origin rpy="0 0 0" xyz="0 0 0.6318935734164417"/>
       <geometry>
-        <cylinder length="1.1408357681980348" radius="0.07"/>
+        <cylinder length="1.2637871468328834" radius="0.07"/>
       </geometry>
     </collision>
   </link>
   <joint name="leg9_u2" type="revolute">
     <parent link="leg9_ujoint"/>
     <child link="leg9_cylinder"/>
-    <origin rpy="0.0 0.0 0.0" xyz="0 0 0"/>
+    <origin rpy="0.0 -1.3877787807814457e-17 0.0" xyz="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit effort="0" lower="-1.5707963267948966" upper="1.5707963267948966" velocity="10"/>
   </joint>
@@ -722,16 +722,16 @@
       <inertia ixx="0.8" ixy="0" ixz="0" iyy="0.8" iyz="0" izz="0.01"/>
     </inertial>
     <visual>
-      <origin rpy="0 0 0" xyz="0 0 -0.5704178840990174"/>
+      <origin rpy="0 0 0" xyz="0 0 -0.6318935734164417"/>
       <geometry>
-        <cylinder length="1.1408357681980348" radius="0.03"/>
+        <cylinder length="1.2637871468328834" radius="0.03"/>
       </geometry>
       <material name="pneumatic_rod"/>
     </visual>
     <collision>
-      <origin rpy="0 0 0" xyz="0 0 -0.5704178840990174"/>
+      <origin rpy="0 0 0" xyz="0 0 -0.6318935734164417"/>
       <geometry>
-        <cylinder length="1.1408357681980348" radius="0.03"/>
+        <cylinder length="1.2637871468328834" radius="0.03"/>
       </geometry>
     </collision>
   </link>

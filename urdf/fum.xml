@@ -3,113 +3,113 @@
   <option gravity="0.0 0.0 -9.81"/>
   <worldbody>
     <body name="root">
-      <body name="platform" pos="0 0 2.0">
+      <body name="platform" pos="0 0 2.231">
         <joint name="platform_x" type="slide" axis="1 0 0"/>
         <joint name="platform_y" type="slide" axis="0 1 0"/>
         <joint name="platform_z" type="slide" axis="0 0 1"/>
         <joint name="platform_yaw" type="hinge" axis="0 0 1"/>
         <joint name="platform_pitch" type="hinge" axis="0 1 0"/>
         <joint name="platform_roll" type="hinge" axis="1 0 0"/>
-        <inertial pos="0.0 0.0 0.7681818181818182" quat="0.7071067811865476 0.0 0.7071067811865475 -0.0" mass="3300.0" diaginertia="3180.0 3812.909090909091 3812.909090909091"/>
+        <inertial pos="0.0 0.0 0.8927142857142857" quat="0.7071067811865476 0.0 0.7071067811865475 -0.0" mass="2800.0" diaginertia="2954.0 3370.3717714285713 3370.3717714285713"/>
         <geom type="cylinder" size="0.5 0.02" rgba="0.55 0.6 0.68 1" contype="0" conaffinity="0"/>
       </body>
-      <body name="leg1_cylinder" pos="-1.2898275754155217 0.946754892090723 0.0" quat="0.7506494130536766 -0.20277958875057442 0.16398867450700688 -0.6070532198265269">
-        <joint name="leg1_u1" type="hinge" axis="1.0 0.0 0.0"/>
+      <body name="leg1_cylinder" pos="-1.546270970955011 1.0763373469232809 0.0" quat="0.6598703079588881 -0.19234951319908453 0.203266064552104 -0.6973204058736682">
+        <joint name="leg1_u1" type="hinge" axis="1.0 0.0 3.469446951953614e-18"/>
         <joint name="leg1_u2" type="hinge" axis="0 1 0"/>
-        <inertial pos="0.0 0.0 0.45" mass="60.0" diaginertia="6.0 6.0 0.15"/>
-        <geom type="capsule" fromto="0 0 0 0 0 1.1574391485160336" size="0.08" contype="0" conaffinity="0"/>
-        <body name="leg1_piston" pos="0 0 2.314878297032067">
-          <joint name="leg1_slider" type="slide" axis="0 0 1" range="-0.364878297032067 0.5351217029679329"/>
-          <inertial pos="0.0 0.0 -0.55" mass="25.0" diaginertia="3.0 3.0 0.03"/>
-          <geom type="capsule" fromto="0 0 0 0 0 -1.1574391485160336" size="0.04" contype="0" conaffinity="0"/>
+        <inertial pos="0.0 0.0 0.897" mass="88.0" diaginertia="40.16 40.16 0.356"/>
+        <geom type="capsule" fromto="0 0 0 0 0 1.3226711085353287" size="0.08" contype="0" conaffinity="0"/>
+        <body name="leg1_piston" pos="0 0 2.6453422170706573">
+          <joint name="leg1_slider" type="slide" axis="0 0 1" range="-0.31034221707065734 0.323657782929343"/>
+          <inertial pos="0.0 0.0 -0.42" mass="25.0" diaginertia="1.46 1.46 0.02"/>
+          <geom type="capsule" fromto="0 0 0 0 0 -1.3226711085353287" size="0.04" contype="0" conaffinity="0"/>
         </body>
       </body>
-      <body name="leg2_cylinder" pos="-1.464827575415522 0.6436460007661695 0.0" quat="-0.15039880329207309 0.04062856368071831 -0.257606612480462 0.9536080709536258">
-        <joint name="leg2_u1" type="hinge" axis="1.0 0.0 -2.7755575615628914e-17"/>
+      <body name="leg2_cylinder" pos="-1.7052709709550111 0.8009412685198294 0.0" quat="-0.273962032084428 0.07985881902986736 -0.2682125971120294 0.9201246528322921">
+        <joint name="leg2_u1" type="hinge" axis="1.0 0.0 -2.7755575615628907e-17"/>
         <joint name="leg2_u2" type="hinge" axis="0 1 0"/>
-        <inertial pos="0.0 0.0 0.45" mass="60.0" diaginertia="6.0 6.0 0.15"/>
-        <geom type="capsule" fromto="0 0 0 0 0 1.1574391485160336" size="0.08" contype="0" conaffinity="0"/>
-        <body name="leg2_piston" pos="0 0 2.314878297032067">
-          <joint name="leg2_slider" type="slide" axis="0 0 1" range="-0.364878297032067 0.5351217029679329"/>
-          <inertial pos="0.0 0.0 -0.55" mass="25.0" diaginertia="3.0 3.0 0.03"/>
-          <geom type="capsule" fromto="0 0 0 0 0 -1.1574391485160336" size="0.04" contype="0" conaffinity="0"/>
+        <inertial pos="0.0 0.0 0.897" mass="88.0" diaginertia="40.16 40.16 0.356"/>
+        <geom type="capsule" fromto="0 0 0 0 0 1.3226711085353287" size="0.08" contype="0" conaffinity="0"/>
+        <body name="leg2_piston" pos="0 0 2.6453422170706573">
+          <joint name="leg2_slider" type="slide" axis="0 0 1" range="-0.31034221707065734 0.323657782929343"/>
+          <inertial pos="0.0 0.0 -0.42" mass="25.0" diaginertia="1.46 1.46 0.02"/>
+          <geom type="capsule" fromto="0 0 0 0 0 -1.3226711085353287" size="0.04" contype="0" conaffinity="0"/>
         </body>
       </body>
-      <body name="leg3_cylinder" pos="-0.1749999999999999 -1.5904008928568922 0.0" quat="0.9010482163457498 -0.24340815243129277 -0.09361793797345523 0.3465548511270989">
-        <joint name="leg3_u1" type="hinge" axis="1.0 0.0 -5.5511151231257815e-17"/>
+      <body name="leg3_cylinder" pos="-0.1590000000000006 -1.8772786154431098 0.0" quat="0.9338323400433162 -0.2722083322289519 -0.06494653255992534 0.2228042469586238">
+        <joint name="leg3_u1" type="hinge" axis="1.0 0.0 0.0"/>
         <joint name="leg3_u2" type="hinge" axis="0 1 0"/>
-        <inertial pos="0.0 0.0 0.45" mass="60.0" diaginertia="6.0 6.0 0.15"/>
-        <geom type="capsule" fromto="0 0 0 0 0 1.1574391485160336" size="0.08" contype="0" conaffinity="0"/>
-        <body name="leg3_piston" pos="0 0 2.314878297032067">
-          <joint name="leg3_slider" type="slide" axis="0 0 1" range="-0.364878297032067 0.5351217029679329"/>
-          <inertial pos="0.0 0.0 -0.55" mass="25.0" diaginertia="3.0 3.0 0.03"/>
-          <geom type="capsule" fromto="0 0 0 0 0 -1.1574391485160336" size="0.04" contype="0" conaffinity="0"/>
+        <inertial pos="0.0 0.0 0.897" mass="88.0" diaginertia="40.16 40.16 0.356"/>
+        <geom type="capsule" fromto="0 0 0 0 0 1.3226711085353287" size="0.08" contype="0" conaffinity="0"/>
+        <body name="leg3_piston" pos="0 0 2.6453422170706573">
+          <joint name="leg3_slider" type="slide" axis="0 0 1" range="-0.31034221707065734 0.323657782929343"/>
+          <inertial pos="0.0 0.0 -0.42" mass="25.0" diaginertia="1.46 1.46 0.02"/>
+          <geom type="capsule" fromto="0 0 0 0 0 -1.3226711085353287" size="0.04" contype="0" conaffinity="0"/>
         </body>
       </body>
-      <body name="leg4_cylinder" pos="0.17499999999999952 -1.5904008928568922 0.0" quat="0.9010482163457498 -0.24340815243129268 0.09361793797345523 -0.34655485112709905">
+      <body name="leg4_cylinder" pos="0.15900000000000017 -1.8772786154431098 0.0" quat="0.9338323400433162 -0.2722083322289518 0.06494653255992536 -0.22280424695862394">
         <joint name="leg4_u1" type="hinge" axis="1.0 0.0 0.0"/>
         <joint name="leg4_u2" type="hinge" axis="0 1 0"/>
-        <inertial pos="0.0 0.0 0.45" mass="60.0" diaginertia="6.0 6.0 0.15"/>
-        <geom type="capsule" fromto="0 0 0 0 0 1.1574391485160336" size="0.08" contype="0" conaffinity="0"/>
-        <body name="leg4_piston" pos="0 0 2.314878297032067">
-          <joint name="leg4_slider" type="slide" axis="0 0 1" range="-0.364878297032067 0.5351217029679329"/>
-          <inertial pos="0.0 0.0 -0.55" mass="25.0" diaginertia="3.0 3.0 0.03"/>
-          <geom type="capsule" fromto="0 0 0 0 0 -1.1574391485160336" size="0.04" contype="0" conaffinity="0"/>
+        <inertial pos="0.0 0.0 0.897" mass="88.0" diaginertia="40.16 40.16 0.356"/>
+        <geom type="capsule" fromto="0 0 0 0 0 1.3226711085353287" size="0.08" contype="0" conaffinity="0"/>
+        <body name="leg4_piston" pos="0 0 2.6453422170706573">
+          <joint name="leg4_slider" type="slide" axis="0 0 1" range="-0.31034221707065734 0.323657782929343"/>
+          <inertial pos="0.0 0.0 -0.42" mass="25.0" diaginertia="1.46 1.46 0.02"/>
+          <geom type="capsule" fromto="0 0 0 0 0 -1.3226711085353287" size="0.04" contype="0" conaffinity="0"/>
         </body>
       </body>
-      <body name="leg5_cylinder" pos="1.464827575415522 0.6436460007661692 0.0" quat="0.1503988032920732 -0.04062856368071833 -0.2576066124804621 0.9536080709536257">
-        <joint name="leg5_u1" type="hinge" axis="1.0 0.0 0.0"/>
+      <body name="leg5_cylinder" pos="1.705270970955011 0.8009412685198298 0.0" quat="0.27396203208442776 -0.07985881902986734 -0.26821259711202955 0.9201246528322921">
+        <joint name="leg5_u1" type="hinge" axis="1.0 0.0 2.775557561562892e-17"/>
         <joint name="leg5_u2" type="hinge" axis="0 1 0"/>
-        <inertial pos="0.0 0.0 0.45" mass="60.0" diaginertia="6.0 6.0 0.15"/>
-        <geom type="capsule" fromto="0 0 0 0 0 1.1574391485160336" size="0.08" contype="0" conaffinity="0"/>
-        <body name="leg5_piston" pos="0 0 2.314878297032067">
-          <joint name="leg5_slider" type="slide" axis="0 0 1" range="-0.364878297032067 0.5351217029679329"/>
-          <inertial pos="0.0 0.0 -0.55" mass="25.0" diaginertia="3.0 3.0 0.03"/>
-          <geom type="capsule" fromto="0 0 0 0 0 -1.1574391485160336" size="0.04" contype="0" conaffinity="0"/>
+        <inertial pos="0.0 0.0 0.897" mass="88.0" diaginertia="40.16 40.16 0.356"/>
+        <geom type="capsule" fromto="0 0 0 0 0 1.3226711085353289" size="0.08" contype="0" conaffinity="0"/>
+        <body name="leg5_piston" pos="0 0 2.6453422170706578">
+          <joint name="leg5_slider" type="slide" axis="0 0 1" range="-0.3103422170706578 0.32365778292934255"/>
+          <inertial pos="0.0 0.0 -0.42" mass="25.0" diaginertia="1.46 1.46 0.02"/>
+          <geom type="capsule" fromto="0 0 0 0 0 -1.3226711085353289" size="0.04" contype="0" conaffinity="0"/>
         </body>
       </body>
-      <body name="leg6_cylinder" pos="1.2898275754155215 0.9467548920907234 0.0" quat="0.7506494130536767 -0.20277958875057425 -0.16398867450700677 0.6070532198265269">
-        <joint name="leg6_u1" type="hinge" axis="1.0 0.0 0.0"/>
+      <body name="leg6_cylinder" pos="1.5462709709550113 1.0763373469232804 0.0" quat="0.6598703079588882 -0.1923495131990845 -0.20326606455210391 0.697320405873668">
+        <joint name="leg6_u1" type="hinge" axis="1.0 0.0 -3.469446951953614e-18"/>
         <joint name="leg6_u2" type="hinge" axis="0 1 0"/>
-        <inertial pos="0.0 0.0 0.45" mass="60.0" diaginertia="6.0 6.0 0.15"/>
-        <geom type="capsule" fromto="0 0 0 0 0 1.1574391485160334" size="0.08" contype="0" conaffinity="0"/>
-        <body name="leg6_piston" pos="0 0 2.3148782970320667">
-          <joint name="leg6_slider" type="slide" axis="0 0 1" range="-0.36487829703206653 0.5351217029679334"/>
-          <inertial pos="0.0 0.0 -0.55" mass="25.0" diaginertia="3.0 3.0 0.03"/>
-          <geom type="capsule" fromto="0 0 0 0 0 -1.1574391485160334" size="0.04" contype="0" conaffinity="0"/>
+        <inertial pos="0.0 0.0 0.897" mass="88.0" diaginertia="40.16 40.16 0.356"/>
+        <geom type="capsule" fromto="0 0 0 0 0 1.3226711085353287" size="0.08" contype="0" conaffinity="0"/>
+        <body name="leg6_piston" pos="0 0 2.6453422170706573">
+          <joint name="leg6_slider" type="slide" axis="0 0 1" range="-0.31034221707065734 0.323657782929343"/>
+          <inertial pos="0.0 0.0 -0.42" mass="25.0" diaginertia="1.46 1.46 0.02"/>
+          <geom type="capsule" fromto="0 0 0 0 0 -1.3226711085353287" size="0.04" contype="0" conaffinity="0"/>
         </body>
       </body>
-      <body name="leg7_cylinder" pos="-0.0 1.45 0.0" quat="0.0 0.0 -0.13378080429607536 0.9910109466609818">
+      <body name="leg7_cylinder" pos="-0.0 1.45 0.0" quat="0.0 0.0 -0.12055930817889829 0.9927061263090026">
         <joint name="leg7_u1" type="hinge" axis="1.0 0.0 0.0"/>
         <joint name="leg7_u2" type="hinge" axis="0 1 0"/>
         <inertial pos="0.0 0.0 0.4" mass="25.0" diaginertia="2.0 2.0 0.05"/>
-        <geom type="capsule" fromto="0 0 0 0 0 1.037123425634577" size="0.08" contype="0" conaffinity="0"/>
-        <body name="leg7_piston" pos="0 0 2.074246851269154">
+        <geom type="capsule" fromto="0 0 0 0 0 1.148897406211712" size="0.08" contype="0" conaffinity="0"/>
+        <body name="leg7_piston" pos="0 0 2.297794812423424">
           <joint name="leg7_slider" type="slide" axis="0 0 1"/>
           <inertial pos="0.0 0.0 -0.5" mass="8.0" diaginertia="0.8 0.8 0.01"/>
-          <geom type="capsule" fromto="0 0 0 0 0 -1.037123425634577" size="0.04" contype="0" conaffinity="0"/>
+          <geom type="capsule" fromto="0 0 0 0 0 -1.148897406211712" size="0.04" contype="0" conaffinity="0"/>
         </body>
       </body>
-      <body name="leg8_cylinder" pos="-1.255736835487436 -0.7249999999999996 0.0" quat="0.8582406552368754 -0.11585757505911562 0.06689040214803768 -0.495505473330491">
+      <body name="leg8_cylinder" pos="-1.255736835487436 -0.7249999999999996 0.0" quat="0.8597087238760399 -0.10440742354560294 0.060279654089449144 -0.4963530631545014">
         <joint name="leg8_u1" type="hinge" axis="1.0 0.0 -1.3877787807814457e-17"/>
         <joint name="leg8_u2" type="hinge" axis="0 1 0"/>
         <inertial pos="0.0 0.0 0.4" mass="25.0" diaginertia="2.0 2.0 0.05"/>
-        <geom type="capsule" fromto="0 0 0 0 0 1.037123425634577" size="0.08" contype="0" conaffinity="0"/>
-        <body name="leg8_piston" pos="0 0 2.074246851269154">
+        <geom type="capsule" fromto="0 0 0 0 0 1.148897406211712" size="0.08" contype="0" conaffinity="0"/>
+        <body name="leg8_piston" pos="0 0 2.297794812423424">
           <joint name="leg8_slider" type="slide" axis="0 0 1"/>
           <inertial pos="0.0 0.0 -0.5" mass="8.0" diaginertia="0.8 0.8 0.01"/>
-          <geom type="capsule" fromto="0 0 0 0 0 -1.037123425634577" size="0.04" contype="0" conaffinity="0"/>
+          <geom type="capsule" fromto="0 0 0 0 0 -1.148897406211712" size="0.04" contype="0" conaffinity="0"/>
         </body>
       </body>
-      <body name="leg9_cylinder" pos="1.2557368354874356 -0.7250000000000006 0.0" quat="0.8582406552368756 -0.11585757505911565 -0.06689040214803764 0.4955054733304906">
-        <joint name="leg9_u1" type="hinge" axis="1.0 0.0 0.0"/>
+      <body name="leg9_cylinder" pos="1.2557368354874356 -0.7250000000000006 0.0" quat="0.85970872387604 -0.10440742354560296 -0.0602796540894491 0.49635306315450106">
+        <joint name="leg9_u1" type="hinge" axis="1.0 0.0 -1.3877787807814457e-17"/>
         <joint name="leg9_u2" type="hinge" axis="0 1 0"/>
         <inertial pos="0.0 0.0 0.4" mass="25.0" diaginertia="2.0 2.0 0.05"/>
-        <geom type="capsule" fromto="0 0 0 0 0 1.037123425634577" size="0.08" contype="0" conaffinity="0"/>
-        <body name="leg9_piston" pos="0 0 2.074246851269154">
+        <geom type="capsule" fromto="0 0 0 0 0 1.148897406211712" size="0.08" contype="0" conaffinity="0"/>
+        <body name="leg9_piston" pos="0 0 2.297794812423424">
           <joint name="leg9_slider" type="slide" axis="0 0 1"/>
           <inertial pos="0.0 0.0 -0.5" mass="8.0" diaginertia="0.8 0.8 0.01"/>
-          <geom type="capsule" fromto="0 0 0 0 0 -1.037123425634577" size="0.04" contype="0" conaffinity="0"/>
+          <geom type="capsule" fromto="0 0 0 0 0 -1.148897406211712" size="0.04" contype="0" conaffinity="0"/>
         </body>
       </body>
     </body>
