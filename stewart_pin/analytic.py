@@ -214,7 +214,7 @@ def _leg_terms(mech: Mechanism, kin: LegKinematics) -> SimpleNamespace:
                            n=n, rs=rs, ndd=ndd, mc=mc, cc=cc, gv=gv, tv=tv, L=L, Ns=Ns)
 
 
-def leg_wrenches(mech: Mechanism, kin: LegKinematics, force) -> np.ndarray:
+def leg_wrenches(mech: Mechanism, kin: LegKinematics, force, group: int = 1) -> np.ndarray:
     """Wrench (N, L, 6) each leg exerts on the platform when its actuator force is the
     known ``force`` (N, + pushing; a scalar or one per leg), the inertia of its own
     bodies included: ``[s_i; R s'_i x s_i]`` with ``s_i = (force_i - h_i) n_i + G_i`` the
@@ -223,6 +223,8 @@ def leg_wrenches(mech: Mechanism, kin: LegKinematics, force) -> np.ndarray:
     ``mech``/``kin`` may hold any number of legs (e.g. only pneumatic ones). The platform
     equation (Eq. 21-24) is linear in these wrenches, so legs of known force change the
     electric forces by ``-J_V(1..6)^-T sum_i w_i`` (used by :mod:`stewart_pin.pwcs_eval`).
+    ``group > 1`` returns the sums over consecutive groups of ``group`` legs instead,
+    (N, L / group, 6) (e.g. ``group=3``: one wrench per PWCS candidate).
     """
     _check(mech, kin)
     t = _leg_terms(mech, kin)
@@ -230,10 +232,13 @@ def leg_wrenches(mech: Mechanism, kin: LegKinematics, force) -> np.ndarray:
     np.subtract(force, t.h, out=t.f)
     np.multiply(t.f, t.n, out=t.sph)
     t.sph += t.lat
-    w = np.empty((t.Ns, t.L, 6))
-    w[..., :3] = _aos(t.sph)
-    w[..., 3:] = _aos(_cross(t.rs, t.sph, out=t.tv))
-    return w
+    if t.L % group:
+        raise ValueError(f"group: {t.L} legs do not split into groups of {group}")
+    g = t.L // group
+    w = np.empty((6, g, t.Ns))
+    w[:3] = t.sph.reshape(3, g, group, t.Ns).sum(axis=2)
+    w[3:] = _cross(t.rs, t.sph, out=t.tv).reshape(3, g, group, t.Ns).sum(axis=2)
+    return w.transpose(2, 1, 0)
 
 
 def inverse_dynamics(mech: Mechanism, kin: LegKinematics, external_wrench=None) -> AnalyticDynamics:

@@ -28,7 +28,7 @@ import numpy as np
 from .analytic import inverse_dynamics, leg_wrenches
 from .errors import OptimizationError
 from .geometry import Mechanism, mechanism, ujoint_axes
-from .joints import pneumatic_joints
+from .joints import circle_points
 from .kinematics import jacobian_v, leg_kinematics, platform_motion
 from .model import StewartRobot
 from .params import RobotParams
@@ -56,8 +56,8 @@ def _select_legs(mech: Mechanism, idx) -> Mechanism:
     return replace(mech, **{k: getattr(mech, k)[idx] for k in _LEG_FIELDS})
 
 
-def _concat_legs(mechs: list[Mechanism]) -> Mechanism:
-    return replace(mechs[0], **{k: np.concatenate([getattr(m, k) for m in mechs]) for k in _LEG_FIELDS})
+def _chunks(n: int, size: int) -> list[slice]:
+    return [slice(i, min(i + size, n)) for i in range(0, n, max(1, int(size)))]
 
 
 class PwcsEvaluator:
@@ -67,7 +67,8 @@ class PwcsEvaluator:
     angles); ``trajectories``: the trajectories to evaluate (platform-origin motion).
     """
 
-    def __init__(self, robot: StewartRobot, trajectories: Sequence[Trajectory], batch: int = 2):
+    def __init__(self, robot: StewartRobot, trajectories: Sequence[Trajectory], batch: int = 2,
+                 chunk: int = 1024):
         self.params = robot.params
         self.trajectories = list(trajectories)
         self.batch = int(batch)
@@ -82,7 +83,10 @@ class PwcsEvaluator:
         self._inv: list[np.ndarray] = []
         self._motion = []
         for traj in self.trajectories:
-            self._motion.append(platform_motion(mech6, traj.X, traj.Xdot, traj.Xddot))
+            motion = platform_motion(mech6, traj.X, traj.Xdot, traj.Xddot)
+            # time chunks keep the working set of the leg kernels in cache
+            self._motion.append([(sl, type(motion)(*(v[sl] for v in motion)))
+                                 for sl in _chunks(len(traj.times), chunk)])
             kin = leg_kinematics(mech6, traj.X, traj.Xdot, traj.Xddot, times=traj.times)
             self._f0.append(inverse_dynamics(mech6, kin).actuator_forces.copy())
             JT = np.swapaxes(jacobian_v(mech6, traj.X), 1, 2)  # (N, 6, 6) = J_V^T
@@ -100,30 +104,34 @@ class PwcsEvaluator:
         p = candidate_params(self.params, rb, rp, fp, theta)
         return _select_legs(mechanism(p, pwcs=True), slice(6, 9))
 
-    def _pneumatic_legs(self, rb: float, rp: float, theta: float | None) -> Mechanism:
+    def _pneumatic_legs(self, rb, rp, theta=None) -> Mechanism:
+        """The pneumatic legs of M candidates, (3 M) legs in candidate order, from the
+        geometry layer's own functions (``rb``, ``rp``, ``theta``: scalars or (M,))."""
         pw = self.params.pwcs
-        th = pw.theta if theta is None else float(theta)
-        base = pneumatic_joints(rb, pw.alpha, th)
-        plat = pneumatic_joints(rp, pw.beta, th)
+        th = pw.theta if theta is None else theta
+        rb, rp, th = np.broadcast_arrays(*(np.atleast_1d(np.asarray(v, dtype=float)) for v in (rb, rp, th)))
+        base = circle_points(rb[:, None], pw.alpha[None, :] + th[:, None]).reshape(-1, 3)
+        plat = circle_points(rp[:, None], pw.beta[None, :] + th[:, None]).reshape(-1, 3)
         axes = ujoint_axes(base, plat, self.params.geometry.zh, self.params.geometry.ujoint_axis)
-        return replace(self._template, base_joints=base, platform_joints=plat, ujoint_axes=axes)
+        tiled = {k: np.concatenate([getattr(self._template, k)] * len(rb)) for k in _LEG_FIELDS}
+        tiled.update(base_joints=base, platform_joints=plat, ujoint_axes=axes)
+        return replace(self._template, **tiled)
 
     def electric_forces(self, rb, rp, fp, theta=None) -> list[np.ndarray]:
         """Per trajectory (M, N_k, 6): electric forces with each of the M candidates."""
         rb, rp, fp = (np.atleast_1d(np.asarray(v, dtype=float)) for v in (rb, rp, fp))
         m = max(len(rb), len(rp), len(fp))
         rb, rp, fp = (np.broadcast_to(v, (m,)) for v in (rb, rp, fp))
-        th = [None] * m if theta is None else np.broadcast_to(np.asarray(theta, dtype=float), (m,))
-        legs = [self._pneumatic_legs(rb[i], rp[i], th[i]) for i in range(m)]
+        legs = self._pneumatic_legs(rb, rp, theta)
         out = [np.empty((m, len(t.times), 6)) for t in self.trajectories]
         for start in range(0, m, self.batch):
-            group = legs[start:start + self.batch]
-            mech = _concat_legs(group)
-            forces = np.repeat(fp[start:start + len(group)], 3)
+            group = range(start, min(start + self.batch, m))
+            mech = _select_legs(legs, slice(3 * start, 3 * group.stop))
+            forces = np.repeat(fp[start:group.stop], 3)
             for k, traj in enumerate(self.trajectories):
-                kin = leg_kinematics(mech, traj.X, times=traj.times, platform=self._motion[k])
-                w = leg_wrenches(mech, kin, forces)                      # (N, 3g, 6)
-                w = w.reshape(len(traj.times), len(group), 3, 6).sum(axis=2)
-                df = np.matmul(self._inv[k], np.swapaxes(w, 1, 2))       # (N, 6, g)
-                out[k][start:start + len(group)] = self._f0[k][None] - np.transpose(df, (2, 0, 1))
+                for sl, motion in self._motion[k]:
+                    kin = leg_kinematics(mech, traj.X[sl], times=traj.times[sl], platform=motion)
+                    w = leg_wrenches(mech, kin, forces, group=3)         # (n, g, 6)
+                    df = np.matmul(self._inv[k][sl], np.swapaxes(w, 1, 2))   # (n, 6, g)
+                    out[k][start:group.stop, sl] = self._f0[k][None, sl] - np.transpose(df, (2, 0, 1))
         return out
