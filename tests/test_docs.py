@@ -35,3 +35,13 @@ def test_readme_opens_with_exactly_two_commands():
     assert "pytest" in test
     ci = (ROOT / ".ci" / "run").read_text()
     assert "README.md" in ci  # CI runs exactly these two commands
+
+
+def test_readme_python_example_runs():
+    text = (ROOT / "README.md").read_text()
+    blocks = re.findall(r"^```python\n(.*?)^```", text, flags=re.S | re.M)
+    assert blocks
+    namespace: dict = {}
+    exec(compile(blocks[0], "README.md", "exec"), namespace)  # noqa: S102
+    assert namespace["res"].forces.shape == (3061, 9)  # as the README says
+    assert len(namespace["robot"].constraint_models) == 9
