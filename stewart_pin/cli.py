@@ -69,19 +69,17 @@ def _trajectory(args, robot):
 
 
 def _cmd_forces(args) -> int:
-    from ._io import atomic_path
     from .forces import actuator_forces
     from .model import load
+    from .report import write_forces_csv, write_reactions_csv
 
     robot = load(args.config)
     traj = _trajectory(args, robot)
     res = actuator_forces(robot, traj, args.method, pwcs=not args.no_pwcs,
                           condition_limit=args.condition_limit)
-    header = "t," + ",".join(f"f{k}" for k in range(1, 10))
-    with atomic_path(args.out) as tmp:
-        np.savetxt(tmp, np.column_stack([res.times, res.forces]), delimiter=",",
-                   header=header, comments="", fmt="%.17g")
-    print(args.out)
+    print(write_forces_csv(res, args.out))
+    if args.reactions:
+        print(write_reactions_csv(res, args.reactions))
     if args.plot:
         from .plots import plot_forces
 
@@ -277,6 +275,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-pwcs", action="store_true", help="without the pneumatic legs")
     p.add_argument("--out", "-o", required=True, help="CSV file: t,f1,...,f9 (N, + pushing)")
     p.add_argument("--plot", default=None, help="also write a PNG of the six actuator forces")
+    p.add_argument("--reactions", default=None,
+                   help="also write the joint reactions (spherical-joint forces; U-joint moments "
+                        "with --method analytic) as CSV")
     p.add_argument("--condition-limit", type=float, default=1e6,
                    help="refuse poses whose electric Jacobian condition number exceeds this (default 1e6)")
     p.set_defaults(func=_cmd_forces)

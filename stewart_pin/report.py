@@ -154,3 +154,34 @@ def write_study(study, out: str | Path) -> list[Path]:
     paths.append(atomic_write_text(out / "summary.md", study_summary_markdown(r)))
     paths.append(atomic_write_json(out / "results.json", r))
     return paths
+
+
+# ----------------------------------------------------------------------------- forces
+def write_forces_csv(res, path: str | Path) -> Path:
+    """``t,f1,...,f9`` (s, N; + pushing; f7-f9 = Fp or 0 without PWCS), atomically."""
+    from ._io import atomic_path
+
+    header = "t," + ",".join(f"f{k}" for k in range(1, 10))
+    with atomic_path(path) as tmp:
+        np.savetxt(tmp, np.column_stack([res.times, res.forces]), delimiter=",",
+                   header=header, comments="", fmt="%.17g")
+    return Path(path)
+
+
+def write_reactions_csv(res, path: str | Path) -> Path:
+    """Joint reactions for joint sizing, atomically: per leg i the force the leg exerts on
+    the platform at its spherical joint, ``s{i}_x, s{i}_y, s{i}_z`` (N, base frame), and,
+    with the analytic method, the universal joint's reaction moment on the leg
+    ``u{i}_x, u{i}_y, u{i}_z`` (N m, base frame; along the U cross's normal z_i)."""
+    from ._io import atomic_path
+
+    n_legs = res.spherical_reactions.shape[1]
+    cols = [res.times[:, None], res.spherical_reactions.reshape(len(res.times), -1)]
+    names = ["t"] + [f"s{i}_{c}" for i in range(1, n_legs + 1) for c in "xyz"]
+    if res.ujoint_moments is not None:
+        cols.append(res.ujoint_moments.reshape(len(res.times), -1))
+        names += [f"u{i}_{c}" for i in range(1, n_legs + 1) for c in "xyz"]
+    with atomic_path(path) as tmp:
+        np.savetxt(tmp, np.column_stack(cols), delimiter=",", header=",".join(names),
+                   comments="", fmt="%.17g")
+    return Path(path)

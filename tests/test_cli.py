@@ -105,3 +105,21 @@ def test_forces_out_of_stroke_names_leg_and_time(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "leg 1 at t=" in err and "outside the stroke" in err
     assert not (tmp_path / "f.csv").exists()
+
+
+def test_forces_reactions_csv_carries_the_platform_load(tmp_path):
+    """At rest at home the spherical-joint forces sum to the load's weight."""
+    import numpy as np
+
+    from stewart_pin.params import load_params
+
+    csv = tmp_path / "rest.csv"
+    csv.write_text("t,x,y,z,roll,pitch,yaw\n" + "\n".join(f"{k},0,0,0,0,0,0" for k in range(6)) + "\n")
+    out, reac = tmp_path / "f.csv", tmp_path / "r.csv"
+    assert main(["forces", "-t", str(csv), "--out", str(out), "--reactions", str(reac)]) == 0
+    header = reac.read_text().splitlines()[0].split(",")
+    assert header[:4] == ["t", "s1_x", "s1_y", "s1_z"] and header[-1] == "u9_z"
+    r = np.loadtxt(reac, delimiter=",", skiprows=1)
+    lift = r[0, 1:28].reshape(9, 3)[:, 2].sum()
+    p = load_params()
+    assert lift == pytest.approx(9.81 * (p.payload.mass + p.platform.mass), rel=1e-9)
