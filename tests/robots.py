@@ -100,25 +100,19 @@ def random_config(seed: int, *, pwcs: bool = True, massless_legs: bool = False) 
     return cfg
 
 
-def smooth_trajectory(seed: int, n: int = 40, duration: float = 2.0, scale: float = 1.0) -> Trajectory:
-    """Sums of sines on all six DoF (exact derivatives), small enough to stay in stroke."""
+def sines(seed: int, times: np.ndarray, scale: float = 1.0):
+    """(X, Xdot, Xddot) (N, 6) of a sum of three sines per DoF (exact derivatives), small
+    enough to stay in stroke; the same motion for the same seed at any times."""
     rng = np.random.default_rng(seed)
+    amp = rng.uniform(0.3, 1.0, (3, 6)) * np.array([0.04, 0.04, 0.04, 0.04, 0.04, 0.06]) * scale
+    w = rng.uniform(1.0, 6.0, (3, 6))
+    ph = rng.uniform(0, 2 * np.pi, (3, 6))
+    arg = w[None] * np.asarray(times)[:, None, None] + ph[None]
+    return ((amp * np.sin(arg)).sum(1), (amp * w * np.cos(arg)).sum(1),
+            (-amp * w ** 2 * np.sin(arg)).sum(1))
+
+
+def smooth_trajectory(seed: int, n: int = 40, duration: float = 2.0, scale: float = 1.0) -> Trajectory:
+    """:func:`sines` sampled at n points over [0, duration]."""
     t = np.linspace(0.0, duration, n)
-    amp = rng.uniform(0.3, 1.0, (3, 6)) * np.array([0.04, 0.04, 0.04, 0.04, 0.04, 0.06]) * scale
-    w = rng.uniform(1.0, 6.0, (3, 6))
-    ph = rng.uniform(0, 2 * np.pi, (3, 6))
-    arg = w[None] * t[:, None, None] + ph[None]
-    X = (amp * np.sin(arg)).sum(1)
-    Xd = (amp * w * np.cos(arg)).sum(1)
-    Xdd = (-amp * w ** 2 * np.sin(arg)).sum(1)
-    return Trajectory(t, X, Xd, Xdd, name=f"sines{seed}")
-
-
-def trajectory_at(traj_seed: int, times: np.ndarray, scale: float = 1.0):
-    """(X, Xdot) of :func:`smooth_trajectory`'s motion at arbitrary times."""
-    rng = np.random.default_rng(traj_seed)
-    amp = rng.uniform(0.3, 1.0, (3, 6)) * np.array([0.04, 0.04, 0.04, 0.04, 0.04, 0.06]) * scale
-    w = rng.uniform(1.0, 6.0, (3, 6))
-    ph = rng.uniform(0, 2 * np.pi, (3, 6))
-    arg = w[None] * times[:, None, None] + ph[None]
-    return (amp * np.sin(arg)).sum(1), (amp * w * np.cos(arg)).sum(1)
+    return Trajectory(t, *sines(seed, t, scale), name=f"sines{seed}")

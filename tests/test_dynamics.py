@@ -19,7 +19,7 @@ from stewart_pin.rnea import energies
 from stewart_pin.rnea import inverse_dynamics as rnea_inverse_dynamics
 from stewart_pin.trajectory import Trajectory, standard_trajectories
 
-from .robots import random_config, smooth_trajectory, trajectory_at
+from .robots import random_config, sines, smooth_trajectory
 
 REL = 1e-9
 
@@ -106,38 +106,17 @@ def test_power_balance(seed, pwcs):
     robot = robot.variant(pwcs=pwcs)
     t = np.linspace(0.1, 1.9, 25)
     h = 1e-5
-    traj = smooth_trajectory(seed, n=25)
-    X, Xd = trajectory_at(seed, t)
-    # the same analytic motion sampled at t (smooth_trajectory uses linspace(0, 2, n))
-    rng_t = np.linspace(0.0, 2.0, 25)
-    Xs, Xds = trajectory_at(seed, rng_t)
-    assert np.allclose(Xs, traj.X) and np.allclose(Xds, traj.Xdot)
-    traj_t = Trajectory(t, *_sines_with_acc(seed, t))
-    res = actuator_forces(robot, traj_t, "analytic", pwcs=pwcs)
+    res = actuator_forces(robot, Trajectory(t, *sines(seed, t)), "analytic", pwcs=pwcs)
     power = np.sum(res.forces[:, :robot.n_legs] * res.leg_speeds, axis=1)
     energy = []
-    for dt in (-h, h):
-        Xp, Xdp = trajectory_at(seed, t + dt)
+    for dt in (-h, h):  # central difference of Pinocchio's energies along the same motion
+        Xp, Xdp, _ = sines(seed, t + dt)
         q, v, _ = tree_motion(robot, Xp, Xdp)
         ke, pe = energies(robot, q, v)
         energy.append(ke + pe)
     dE = (energy[1] - energy[0]) / (2 * h)
     scale = np.max(np.abs(res.forces[:, :robot.n_legs] * res.leg_speeds).sum(axis=1))
     assert np.max(np.abs(power - dE)) / scale < 1e-6
-
-
-def _sines_with_acc(seed, t):
-    h = 1e-4
-    X, Xd = trajectory_at(seed, t)
-    _, Xd_p = trajectory_at(seed, t + h)
-    _, Xd_m = trajectory_at(seed, t - h)
-    rng = np.random.default_rng(seed)
-    amp = rng.uniform(0.3, 1.0, (3, 6)) * np.array([0.04, 0.04, 0.04, 0.04, 0.04, 0.06])
-    w = rng.uniform(1.0, 6.0, (3, 6))
-    ph = rng.uniform(0, 2 * np.pi, (3, 6))
-    Xdd = (-amp * w ** 2 * np.sin(w[None] * t[:, None, None] + ph[None])).sum(1)
-    assert np.allclose(Xdd, (Xd_p - Xd_m) / (2 * h), atol=1e-6)
-    return X, Xd, Xdd
 
 
 @pytest.mark.parametrize("platform_joint", ["floating", "euler"])
