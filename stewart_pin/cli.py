@@ -7,6 +7,7 @@ Bad input of any kind exits with code 2 and one line on stderr, no traceback.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import warnings
 from pathlib import Path
@@ -167,7 +168,8 @@ def _cmd_optimize(args) -> int:
     robot = load(args.config)
     res = optimize_pwcs(robot, args.trajectory, seed=args.seed, pop_size=args.pop,
                         generations=args.generations, bounds=bounds, interpretation=args.interpretation,
-                        w1=args.w1, w2=args.w2, sample_rate=args.sample_rate, workers=args.workers,
+                        w1=args.w1, w2=args.w2, sample_rate=args.sample_rate,
+                        workers=args.workers if args.workers is not None else (os.cpu_count() or 1),
                         executor=args.executor, scheduler=args.scheduler, checkpoint_dir=out,
                         resume=args.resume or False, pareto=args.pareto, progress=True)
     paths = write_result(res, out)
@@ -331,7 +333,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--pop", type=int, default=50, help="population size (default 50)")
     p.add_argument("--generations", type=int, default=100, help="generations (default 100)")
-    p.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
+    p.add_argument("--workers", type=int, default=None,
+                   help="worker processes (default: the number of CPU cores; the result does "
+                        "not depend on it)")
     p.add_argument("--executor", choices=["local", "dask"], default="local",
                    help="where candidate batches run (default local)")
     p.add_argument("--scheduler", default=None,
