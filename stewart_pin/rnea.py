@@ -35,7 +35,7 @@ import numpy as np
 import pinocchio as pin
 
 from .assembly import TreeLegs, _rotations, inv3, tree_legs, tree_motion
-from .model import StewartRobot
+from .model import EULER_JOINTS, StewartRobot
 
 __all__ = ["RneaDynamics", "batched_rnea", "closure_forces_batched", "closure_forces_loop",
            "inverse_dynamics", "energies"]
@@ -85,27 +85,19 @@ def _platform_point_jacobians(robot: StewartRobot, legs: TreeLegs, q: np.ndarray
     velocity coordinates (free-flyer body twist, or the Euler-chain rates)."""
     model = robot.model
     n = len(q)
-    if robot.euler_chain:
-        from .assembly import platform_state
-
-        zeros = np.zeros_like(X)
-        _, R, _, _, _, _ = platform_state(X, zeros, zeros, 0.0)
-        rs = np.einsum("nij,lj->nli", R, legs.s_local)
-        # columns in Euler-chain order x, y, z, yaw, pitch, roll -> map by v index below
+    if robot.euler_chain:  # v = [xdot, ydot, zdot, phidot, thetadot, psidot] by joint name
+        R = _rotations(np.atleast_2d(X)[:, 3:])
+        rs = np.matmul(legs.s_local, np.swapaxes(R, 1, 2))  # R s' (N, L, 3)
         phi, th, psi = X[:, 3:].T
         e_x = np.stack([np.cos(psi) * np.cos(th), np.sin(psi) * np.cos(th), -np.sin(th)], -1)
         e_y = np.stack([-np.sin(psi), np.cos(psi), 0 * psi], -1)
         e_z = np.tile([0.0, 0.0, 1.0], (n, 1))
-        cols = {"platform_x": np.tile([1.0, 0, 0], (n, 1)), "platform_y": np.tile([0, 1.0, 0], (n, 1)),
-                "platform_z": np.tile([0, 0, 1.0], (n, 1))}
-        J = np.zeros((n, legs.u.shape[0], 3, model.nv))
-        for name, col in cols.items():
-            J[:, :, :, model.idx_vs[model.getJointId(name)]] = col[:, None, :]
-        for name, axis in (("platform_roll", e_x), ("platform_pitch", e_y), ("platform_yaw", e_z)):
-            J[:, :, :, model.idx_vs[model.getJointId(name)]] = np.cross(axis[:, None, :], rs)
-        idx = [model.idx_vs[model.getJointId(k)] for k in
-               ("platform_x", "platform_y", "platform_z", "platform_roll", "platform_pitch", "platform_yaw")]
-        return J[..., idx], np.array(idx)
+        J = np.empty((n, legs.u.shape[0], 3, 6))
+        J[..., :3] = np.eye(3)
+        for k, axis in enumerate((e_x, e_y, e_z)):
+            J[..., 3 + k] = np.cross(axis[:, None, :], rs)
+        idx = [model.idx_vs[model.getJointId(k)] for k in EULER_JOINTS]
+        return J, np.array(idx)
     jid = robot.platform_joint_id
     iv = model.idx_vs[jid]
     R = _rotations(np.atleast_2d(X)[:, 3:])
@@ -173,8 +165,9 @@ def closure_forces_loop(robot: StewartRobot, q: np.ndarray, tau: np.ndarray):
     K = np.zeros((model.nv, model.nv))
     for k in range(len(q)):
         pin.computeJointJacobians(model, data, q[k])
-        Jc = pin.getConstraintsJacobian(model, data, robot.constraint_models, robot.constraint_datas) \
-            if _calc_constraints(robot) else None
+        for cm, cd in zip(robot.constraint_models, robot.constraint_datas):
+            cm.calc(model, data, cd)
+        Jc = pin.getConstraintsJacobian(model, data, robot.constraint_models, robot.constraint_datas)
         K[:] = 0.0
         K[iv_act, np.arange(6)] = 1.0
         K[:, 6:] = Jc.T
@@ -184,12 +177,6 @@ def closure_forces_loop(robot: StewartRobot, q: np.ndarray, tau: np.ndarray):
         f[k] = sol[:6]
         lam[k] = _world_closure_forces(robot, data, sol[6:])
     return f, lam
-
-
-def _calc_constraints(robot) -> bool:
-    for cm, cd in zip(robot.constraint_models, robot.constraint_datas):
-        cm.calc(robot.model, robot.data, cd)
-    return True
 
 
 def _world_closure_forces(robot, data, lam_rows: np.ndarray) -> np.ndarray:
