@@ -234,7 +234,7 @@ class Problem:
         margin_lo = (lr.min() - g.min_length) / g.stroke
         margin_hi = (g.max_length - lr.max()) / g.stroke
         # as in the study: grid poses outside the stroke are left out of its maximum
-        reachable = np.all((lg >= g.min_length - 1e-12) & (lg <= g.max_length + 1e-12), axis=1)
+        reachable = ~kinematics.check_stroke(mech, lg, allow=True, tol=1e-12).any(axis=1)
         static = static[reachable] if reachable.any() else np.full((1, 6), np.inf)
         peak = {n: max(abs(v["max"]), abs(v["min"])) for n, v in traj.items()}
         return {

@@ -102,8 +102,8 @@ def actuator_forces(robot: StewartRobot, trajectory: Trajectory, method: str = "
         leg_forces = dyn.leg_forces
     else:
         dyn = rnea.inverse_dynamics(robot, X, Xd, Xdd)
-        legs_iq = [robot.model.idx_qs[j] for j in _sliders(robot)]
-        legs_iv = [robot.model.idx_vs[j] for j in _sliders(robot)]
+        legs_iq = [robot.model.idx_qs[j] for j in robot.slider_joint_ids]
+        legs_iv = [robot.model.idx_vs[j] for j in robot.slider_joint_ids]
         lengths, speeds = dyn.q[:, legs_iq], dyn.v[:, legs_iv]
         reactions, moments = dyn.spherical_reactions, None
         leg_forces = dyn.leg_forces
@@ -117,7 +117,3 @@ def actuator_forces(robot: StewartRobot, trajectory: Trajectory, method: str = "
                               "the pose is singular")
     return ForceResult(t, forces, lengths, speeds, leg_forces * speeds, reactions, moments,
                        method.value, mech.has_pwcs, trajectory.name)
-
-
-def _sliders(robot: StewartRobot) -> list[int]:
-    return list(robot.actuated_joint_ids) + list(robot.passive_joint_ids)

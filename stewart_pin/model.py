@@ -467,11 +467,16 @@ class StewartRobot:
         pin.initConstraintDynamics(self.model, data, models, datas)
         return data, models, datas
 
+    @property
+    def slider_joint_ids(self) -> list[int]:
+        """The prismatic joints of all legs, in leg order 1..L."""
+        return list(self.actuated_joint_ids) + list(self.passive_joint_ids)
+
     def leg_forces_to_tau(self, forces: np.ndarray) -> np.ndarray:
         """Generalized forces (nv,) of the leg forces (L,) (N, + extends the leg, leg
         order 1..L) on the prismatic joints; every other joint gets zero."""
         tau = np.zeros(self.model.nv)
-        for j, f in zip(list(self.actuated_joint_ids) + list(self.passive_joint_ids), forces):
+        for j, f in zip(self.slider_joint_ids, forces):
             tau[self.model.idx_vs[j]] = f
         return tau
 
