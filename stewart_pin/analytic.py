@@ -36,6 +36,7 @@ from .kinematics import LegKinematics
 __all__ = [
     "AnalyticDynamics",
     "inverse_dynamics",
+    "check_external_wrench",
     "platform_wrench",
     "leg_wrenches",
     "kinetic_energy",
@@ -70,7 +71,9 @@ class AnalyticDynamics:
     platform_wrench: np.ndarray
 
 
-def _external(external_wrench, n: int) -> np.ndarray | None:
+def check_external_wrench(external_wrench, n: int) -> np.ndarray | None:
+    """``external_wrench`` ((6,) or (n, 6): force and moment about P on the load, base
+    frame) as an (n, 6) array, None for None; KinematicsError on a bad shape or value."""
     if external_wrench is None:
         return None
     w = np.asarray(external_wrench, dtype=float)
@@ -123,7 +126,7 @@ def platform_wrench(mech: Mechanism, kin: LegKinematics, external_wrench=None) -
     Wt[3:] += IOmd
     Wt[3:] += cross(Om, IOm)
     W = np.ascontiguousarray(Wt.T)
-    ext = _external(external_wrench, kin.n_samples)
+    ext = check_external_wrench(external_wrench, kin.n_samples)
     if ext is not None:
         W -= ext
     return W

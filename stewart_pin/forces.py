@@ -1,6 +1,9 @@
 """One entry point for actuator forces along a trajectory, by either formulation.
 
-``method="analytic"``: the paper's Newton-Euler (:mod:`stewart_pin.analytic`, Eq. 16-25).
+``method="analytic"``: the paper's Newton-Euler (Eq. 1-25), evaluated by the fused kernel of
+:mod:`stewart_pin.fused` (the same equations as :mod:`stewart_pin.kinematics` and
+:mod:`stewart_pin.analytic`, which return every detailed term; the tests hold the two to
+~1e-12).
 ``method="pinocchio"``: RNEA on the URDF tree split by the loop closures
 (:mod:`stewart_pin.rnea`). Both start from the same robot description and share no
 kinematics or dynamics code; the tests hold them to agree to 1e-9 relative.
@@ -18,7 +21,7 @@ from typing import Literal, get_args
 
 import numpy as np
 
-from . import analytic, kinematics, rnea
+from . import fused, kinematics, rnea
 from .errors import StewartPinError
 from .geometry import mechanism
 from .pneumatics import check_gas_volumes, gas_pressures
@@ -106,11 +109,10 @@ def actuator_forces(robot: StewartRobot, trajectory: Trajectory, method: Method 
         J = kinematics.jacobian_v(mech, X)[:, :6]
         kinematics.check_conditioning(kinematics.jacobian_condition(J), t, condition_limit)
     if method == "analytic":
-        kin = kinematics.leg_kinematics(mech, X, Xd, Xdd, times=t)
-        dyn = analytic.inverse_dynamics(mech, kin)
-        lengths, speeds = kin.lengths, kin.speeds
-        reactions, moments = dyn.spherical_reactions, dyn.ujoint_moments
-        leg_forces = dyn.leg_forces
+        res = fused.leg_forces(mech, X, Xd, Xdd, times=t, reactions=True)
+        lengths, speeds = res.lengths, res.speeds
+        reactions, moments = res.spherical_reactions, res.ujoint_moments
+        leg_forces = res.forces
     else:
         dyn = rnea.inverse_dynamics(robot, X, Xd, Xdd)
         legs_iq = [robot.model.idx_qs[j] for j in robot.slider_joint_ids]

@@ -41,6 +41,7 @@ __all__ = [
     "euler_rate_matrix_dot",
     "PlatformMotion",
     "platform_motion",
+    "motion_samples",
     "leg_vectors",
     "jacobian_v",
     "jacobian_e",
@@ -81,6 +82,16 @@ def _optional(a, like: np.ndarray, name: str) -> np.ndarray:
     if arr.shape != like.shape:
         raise KinematicsError(f"{name}: must have shape {like.shape} like X, got {arr.shape}")
     return arr
+
+
+def motion_samples(X, Xdot=None, Xddot=None, times=None):
+    """``(X, Xdot, Xddot)`` validated as C-contiguous float arrays (N, 6) (the rates
+    default to zero; a single row (6,) becomes (1, 6)); ``times``, when given, must have N
+    entries. Raises :class:`KinematicsError` naming the argument (and the first
+    non-finite sample)."""
+    X = np.ascontiguousarray(_samples(X, "X"))
+    _check_times(times, X.shape[0])
+    return X, np.ascontiguousarray(_optional(Xdot, X, "Xdot")), np.ascontiguousarray(_optional(Xddot, X, "Xddot"))
 
 
 def _where(k: int, times) -> str:
@@ -373,13 +384,12 @@ def leg_kinematics(
     sample. ``platform``: the :func:`platform_motion` of ``X`` when already computed (it
     depends on ``mech`` only through ``zh``), to evaluate many leg sets along one motion.
     """
-    X = _samples(X, "X")
-    _check_times(times, X.shape[0])
     if platform is None:
-        Xd = _optional(Xdot, X, "Xdot")
-        Xdd = _optional(Xddot, X, "Xddot")
+        X, Xd, Xdd = motion_samples(X, Xdot, Xddot, times)
         pm = _platform_motion(mech.zh, X, Xd, Xdd)
     else:
+        X = _samples(X, "X")
+        _check_times(times, X.shape[0])
         pm = platform
     N, L = X.shape[0], mech.n_legs
     # one buffer for all outputs: a single allocation that the allocator recycles
