@@ -37,7 +37,7 @@ import numpy as np
 
 from .errors import KinematicsError
 from .geometry import Mechanism
-from .kinematics import leg_kinematics, motion_samples
+from .kinematics import leg_kinematics, motion_samples, sample_label
 from . import analytic
 
 __all__ = ["LegForces", "leg_forces", "BatchForces", "actuator_forces_batch"]
@@ -46,7 +46,7 @@ __all__ = ["LegForces", "leg_forces", "BatchForces", "actuator_forces_batch"]
 _OK, _ZERO_LENGTH, _SINGULAR_UJOINT, _SINGULAR_JACOBIAN = 0, 1, 2, 3
 
 
-_jit = numba.njit(cache=True, error_model="numpy")
+_jit = numba.njit(cache=True, error_model="numpy", fastmath={"contract"})
 
 
 # 3-vectors as tuples: numba keeps them in registers
@@ -521,7 +521,7 @@ def actuator_forces_batch(mechanisms: Sequence[Mechanism], X, Xdot=None, Xddot=N
 
     Errors: bad motion arrays raise :class:`KinematicsError` whatever ``on_error``. A
     mechanism that meets a zero-length leg, a universal-joint singularity, an exactly
-    singular electric Jacobian or a gas volume <= 0: ``on_error="raise"`` raises
+    singular electric Jacobian, a gas volume <= 0 or non-finite forces: ``on_error="raise"`` raises
     KinematicsError ``"mechanisms[m]: leg i at t=... s ..."``; ``"mark"`` records the
     message in ``errors[m]`` and sets that mechanism's rows to NaN (for optimizers, which
     count it as infeasible). Stroke limits are not checked here: compare ``lengths`` with
@@ -544,6 +544,10 @@ def actuator_forces_batch(mechanisms: Sequence[Mechanism], X, Xdot=None, Xddot=N
             errors[j] = str(exc)
         else:  # the kernel's exact-zero pivot test was stricter than LAPACK's
             F[j], lengths[j], speeds[j] = dyn.leg_forces, kin.lengths, kin.speeds
+    for j in np.flatnonzero(~np.isfinite(F).all(axis=(1, 2))):  # e.g. overflow near a singular pose
+        if errors[j] is None:
+            k = int(np.argwhere(~np.isfinite(F[j]))[0, 0])
+            errors[j] = f"forces: non-finite result at {sample_label(k, times)}; the pose is singular"
     for j, err in enumerate(errors):
         if err is None:
             continue

@@ -42,6 +42,7 @@ __all__ = [
     "PlatformMotion",
     "platform_motion",
     "motion_samples",
+    "sample_label",
     "leg_vectors",
     "jacobian_v",
     "jacobian_e",
@@ -94,7 +95,7 @@ def motion_samples(X, Xdot=None, Xddot=None, times=None):
     return X, np.ascontiguousarray(_optional(Xdot, X, "Xdot")), np.ascontiguousarray(_optional(Xddot, X, "Xddot"))
 
 
-def _where(k: int, times) -> str:
+def sample_label(k: int, times) -> str:
     """'t=1.234 s' when times are given, else 'sample k'."""
     if times is None:
         return f"sample {k}"
@@ -425,7 +426,7 @@ def _leg_core(mech: Mechanism, pm: PlatformMotion, o: dict, singular_tol: float,
     np.sqrt(dot(lv, lv), out=l)
     if np.any(~(l >= 1e-12)):
         i, k = np.argwhere(~(l >= 1e-12))[0]
-        raise KinematicsError(f"leg {i + 1} at {_where(k, times)} has zero length")
+        raise KinematicsError(f"leg {i + 1} at {sample_label(k, times)} has zero length")
     inv_l = 1.0 / l
     np.multiply(lv, inv_l, out=n)
 
@@ -444,7 +445,7 @@ def _leg_core(mech: Mechanism, pm: PlatformMotion, o: dict, singular_tol: float,
     if np.any(~(b >= singular_tol)):
         i, k = np.argwhere(~(b >= singular_tol))[0]
         raise KinematicsError(
-            f"leg {i + 1} at {_where(k, times)} is at a universal-joint singularity "
+            f"leg {i + 1} at {sample_label(k, times)} is at a universal-joint singularity "
             f"(leg nearly parallel to the base-fixed U axis: n.z = {b[i, k]:.3g} < {singular_tol:g})"
         )
     inv_b = 1.0 / b
@@ -546,7 +547,7 @@ def check_stroke(mech: Mechanism, lengths, times=None, tol: float = 1e-9) -> Non
         lo, hi = mech.min_length, mech.max_length
         k, i = np.argwhere(bad)[0]
         raise KinematicsError(
-            f"leg {i + 1} at {_where(k, times)} is {lengths[k, i]:.3f} m long, outside the "
+            f"leg {i + 1} at {sample_label(k, times)} is {lengths[k, i]:.3f} m long, outside the "
             f"stroke [{lo[i]:.3f}, {hi[i]:.3f}] m"
         )
 
@@ -573,7 +574,7 @@ def check_conditioning(cond, times=None, limit: float = 1e6) -> None:
     if np.any(bad):
         k = int(np.argmax(bad))
         raise KinematicsError(
-            f"Jacobian ill-conditioned at {_where(k, times)}: condition number "
+            f"Jacobian ill-conditioned at {sample_label(k, times)}: condition number "
             f"{cond[k]:.3g} exceeds the limit {limit:.3g} (near a singular pose)"
         )
 

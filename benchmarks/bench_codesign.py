@@ -1,0 +1,132 @@
+"""Full-machine co-design candidates per second on one core.
+
+A candidate is a whole machine: the FUM (built-in ``fum``, with its paper PWCS) with its
+geometry changed (``geometry.zh`` and ``geometry.rb`` drawn within +-2 %), evaluated
+along the six standard trajectories at the co-design sample rate (docs/codesign.md,
+"## Sample rate"). Per candidate, measured in this run:
+
+  build   the candidate's validated description and mechanism
+          (``params.with_values(...)``, ``geometry.mechanism(params, pwcs=True)``),
+  batch   :func:`stewart_pin.fused.actuator_forces_batch` of the whole population along
+          the six trajectories (concatenated: one call),
+  fused   one :func:`stewart_pin.fused.leg_forces` call per candidate and trajectory,
+  numpy   the per-candidate numpy route (``analytic.inverse_dynamics`` of
+          ``kinematics.leg_kinematics`` per trajectory),
+  loop    the per-sample Pinocchio loop (``rnea.inverse_dynamics(..., batched=False)``)
+          on a subset of the samples, extrapolated, plus building the candidate's
+          Pinocchio model (``stewart_pin.load``),
+
+printed as ms per candidate and candidates/s per core with ratios against the loop. Best
+of several repeats (the machine may be shared); BLAS limited to one thread.
+Run: python benchmarks/bench_codesign.py [--rate 100] [--candidates 100] [--repeat 5]
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")  # one core (before numpy is imported)
+
+import argparse  # noqa: E402
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+import stewart_pin as sp  # noqa: E402
+from stewart_pin import analytic, fused, kinematics, rnea  # noqa: E402
+from stewart_pin.geometry import mechanism  # noqa: E402
+from stewart_pin.params import load_params  # noqa: E402
+
+RATE = 100.0  # Hz, the co-design sample rate chosen in docs/codesign.md
+TARGET_MS = 10.0
+
+
+def best_time(fn, repeat: int) -> float:
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return min(times)
+
+
+def designs(params, n: int, seed: int = 0) -> list[dict[str, float]]:
+    rng = np.random.default_rng(seed)
+    g = params.geometry
+    return [{"geometry.zh": g.zh * rng.uniform(0.98, 1.02), "geometry.rb": g.rb * rng.uniform(0.98, 1.02)}
+            for _ in range(n)]
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--rate", type=float, default=RATE, help="sample rate of the trajectories, Hz")
+    ap.add_argument("--candidates", type=int, default=100)
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--loop-samples", type=int, default=300, help="samples of the Pinocchio loop (extrapolated)")
+    args = ap.parse_args(argv)
+    params = load_params("fum")
+    trajs = list(sp.standard_trajectories(params, sample_rate=args.rate).values())
+    X, Xd, Xdd = (np.concatenate([getattr(t, k) for t in trajs]) for k in ("X", "Xdot", "Xddot"))
+    n = len(X)
+    cands = designs(params, args.candidates)
+
+    def build():
+        return [mechanism(params.with_values(d), pwcs=True) for d in cands]
+
+    mechs = build()
+    fused.leg_forces(mechs[0], X[:2])  # load (or compile) the kernel outside the timings
+
+    def per_candidate(fn):
+        def run():
+            for mech in mechs:
+                for t in trajs:
+                    fn(mech, t)
+        return run
+
+    ms = {
+        "build": best_time(build, args.repeat),
+        "batch": best_time(lambda: fused.actuator_forces_batch(mechs, X, Xd, Xdd), args.repeat),
+        "fused": best_time(per_candidate(lambda m, t: fused.leg_forces(m, t.X, t.Xdot, t.Xddot)), args.repeat),
+        "numpy": best_time(per_candidate(lambda m, t: analytic.inverse_dynamics(
+            m, kinematics.leg_kinematics(m, t.X, t.Xdot, t.Xddot))), max(1, args.repeat // 2)),
+    }
+    ms = {k: 1e3 * v / len(cands) for k, v in ms.items()}
+    # the per-sample loop: one candidate's model, a subset of its samples
+    cand = params.with_values(cands[0])
+    ms["model"] = 1e3 * best_time(lambda: sp.load(cand), max(1, args.repeat // 2))
+    robot = sp.load(cand)
+    k = min(args.loop_samples, n)
+    ms["loop"] = 1e3 * best_time(lambda: rnea.inverse_dynamics(robot, X[:k], Xd[:k], Xdd[:k], batched=False),
+                                 max(1, args.repeat // 2)) * n / k
+
+    # the routes agree (candidate 0): batch = numpy (same equations), = Pinocchio (independent)
+    out = fused.actuator_forces_batch(mechs, X, Xd, Xdd)
+    ref = analytic.inverse_dynamics(mechs[0], kinematics.leg_kinematics(mechs[0], X, Xd, Xdd)).leg_forces
+    pin_ref = rnea.inverse_dynamics(robot, X[:k], Xd[:k], Xdd[:k]).leg_forces
+    scale = np.max(np.abs(ref))
+    print(f"FUM + paper PWCS, geometry.zh and geometry.rb within +-2 % ({len(cands)} candidates); six standard "
+          f"trajectories at {args.rate:g} Hz = {n} samples per candidate, 9 legs")
+    print(f"max rel. diff of candidate 0: batch vs numpy {np.max(np.abs(out.forces[0] - ref)) / scale:.1e}, "
+          f"batch vs Pinocchio {np.max(np.abs(out.forces[0, :k] - pin_ref)) / scale:.1e}")
+    rows = [("batch  fused kernel, whole population, one call", ms["batch"], ms["build"]),
+            ("fused  fused kernel, one call per trajectory", ms["fused"], ms["build"]),
+            ("numpy  per-candidate numpy Newton-Euler", ms["numpy"], ms["build"]),
+            ("loop   per-sample Pinocchio loop", ms["loop"], ms["model"])]
+    loop_total = ms["loop"] + ms["model"]
+    print(f"\n{'route':50} {'dynamics':>9} {'build':>7} {'total':>8} {'cand/s':>8} {'x loop':>7}")
+    print(f"{'':50} {'ms/cand':>9} {'ms/cand':>7} {'ms/cand':>8} {'per core':>8}")
+    for name, dyn, b in rows:
+        total = dyn + b
+        print(f"{name:50} {dyn:9.3f} {b:7.3f} {total:8.3f} {1e3 / total:8.1f} {loop_total / total:7.1f}")
+    print(f"\nbuild: description + mechanism {ms['build']:.3f} ms (analytic routes); description + "
+          f"Pinocchio model {ms['model']:.1f} ms (loop)")
+    print(f"dynamics samples/s per core: batch {n / ms['batch'] * 1e3:,.0f}, fused {n / ms['fused'] * 1e3:,.0f}, "
+          f"numpy {n / ms['numpy'] * 1e3:,.0f}, loop {n / ms['loop'] * 1e3:,.0f}")
+    print(f"target: batch route (build + dynamics) <= {TARGET_MS:g} ms per candidate on one core at the "
+          f"co-design rate ({RATE:g} Hz)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
