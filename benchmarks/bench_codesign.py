@@ -29,8 +29,6 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")  # one core (before numpy is imported)
 
 import argparse  # noqa: E402
-import time  # noqa: E402
-
 import numpy as np  # noqa: E402
 
 import stewart_pin as sp  # noqa: E402
@@ -38,17 +36,10 @@ from stewart_pin import analytic, fused, kinematics, rnea  # noqa: E402
 from stewart_pin.geometry import mechanism  # noqa: E402
 from stewart_pin.params import load_params  # noqa: E402
 
+from bench_dynamics import best_time  # noqa: E402  (a sibling script)
+
 RATE = 100.0  # Hz, the co-design sample rate chosen in docs/codesign.md
 TARGET_MS = 10.0
-
-
-def best_time(fn, repeat: int) -> float:
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
 
 
 def designs(params, n: int, seed: int = 0) -> list[dict[str, float]]:
