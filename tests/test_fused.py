@@ -13,7 +13,7 @@ import pytest
 import stewart_pin as sp
 from stewart_pin import analytic, fused, kinematics, rnea
 from stewart_pin.errors import KinematicsError
-from stewart_pin.fused import _solve6
+from stewart_pin._fused_kernel import _solve6
 from stewart_pin.geometry import mechanism
 from stewart_pin.params import load_params
 from stewart_pin.trajectory import standard_trajectories
