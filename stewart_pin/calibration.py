@@ -62,7 +62,7 @@ from .study import StaticForces, run_study, static_summary
 from .trajectory import standard_trajectories, workspace_grid
 
 __all__ = ["TARGETS", "BOUNDS", "NAMES", "MRP_CHOICES", "REACH_CHOICES", "STATIC_READINGS",
-           "CalibrationProblem", "derived_values", "rounded_design", "verify", "roll_extremes",
+           "CalibrationProblem", "derived_values", "rounded_design", "verify", "extreme_index", "roll_extremes",
            "pwcs_lengths", "sensitivity", "static_lower_bound", "fit", "calibrate", "fit_config",
            "fit_summary", "toml_updates", "update_toml", "docs_block", "write_docs", "write_toml"]
 
@@ -405,14 +405,25 @@ def _mrp_name(cfg: dict[str, Any]) -> str:
     raise ValueError(f"unknown mrp {cfg['workspace']['mrp']}")
 
 
+def extreme_index(f: np.ndarray, kind: str) -> tuple[int, int]:
+    """(sample, leg) of the largest (``kind="max"``) or smallest (``"min"``) force of ``f``
+    (N, L). Ties within 1e-9 of max |f| (mirror-image legs of a symmetric machine, equal up
+    to round-off) go to the earliest sample, then the lowest leg, whatever the round-off
+    of the route that computed them."""
+    target = f.max() if kind == "max" else f.min()
+    near = np.abs(f - target) <= 1e-9 * np.abs(f).max()
+    k, i = np.argwhere(near)[0]
+    return int(k), int(i)
+
+
 def roll_extremes(robot, problem: "CalibrationProblem") -> dict[str, Any]:
     """Where the roll maximum and minimum occur (method section 9: same position, same
     speed and acceleration, opposite directions)."""
     tr = problem.trajs["roll"]
     f = actuator_forces(robot, tr, "analytic", pwcs=False).actuator_forces
     out = {}
-    for name, k in (("max", np.unravel_index(np.argmax(f), f.shape)),
-                    ("min", np.unravel_index(np.argmin(f), f.shape))):
+    for name in ("max", "min"):
+        k = extreme_index(f, name)
         i = k[0]
         out[name] = {"force": float(f[k]), "leg": int(k[1]) + 1, "time": float(tr.times[i]),
                      "roll_deg": float(np.degrees(tr.X[i, 3])),

@@ -393,7 +393,8 @@ def _extremes_row(study: StudyResult) -> tuple[str, str]:
     f = study.forces["roll"]["without_pwcs"].actuator_forces
     tr = study.trajectories["roll"]
     parts, states = [], []
-    for name, k in (("max", np.unravel_index(np.argmax(f), f.shape)), ("min", np.unravel_index(np.argmin(f), f.shape))):
+    for name in ("max", "min"):
+        k = cal.extreme_index(f, name)
         i = k[0]
         states.append(np.concatenate([tr.X[i], tr.Xdot[i], tr.Xddot[i]]))
         parts.append(f"{name} leg {k[1] + 1} at {np.degrees(tr.X[i, 3]):.1f} deg, "

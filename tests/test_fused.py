@@ -222,3 +222,19 @@ def test_solve6_is_lapack_partial_pivoting_and_flags_exactly_singular_matrices()
         np.testing.assert_allclose(x, np.linalg.solve(A, b), rtol=1e-10, atol=1e-12)
     A[:, 3] = 0.0
     assert not _solve6(A.copy(), b.copy())
+
+
+def test_extremes_of_mirror_legs_do_not_depend_on_round_off():
+    """Legs 2 and 5 of the symmetric FUM carry the same roll minimum up to round-off, which
+    differs between routes: the reported leg is the lowest of the tie, for either sign."""
+    from stewart_pin.calibration import extreme_index
+
+    f = np.array([[1.0, -2.0, 0.5, 0.5, -2.0, 3.0], [1.0, -1.0, 0.5, 0.5, -1.0, 3.0]])
+    for eps in (1e-13, -1e-13):
+        g = f.copy()
+        g[0, 4] += eps
+        assert extreme_index(g, "min") == (0, 1)
+        g[1, 5] += eps
+        assert extreme_index(g, "max") == (0, 5)
+    g[0, 4] -= 1e-6  # a real difference is not a tie
+    assert extreme_index(g, "min") == (0, 4)
