@@ -221,6 +221,17 @@ class BatchForces:
         """(M,) bool: the mechanisms evaluated without error."""
         return np.array([e is None for e in self.errors], dtype=bool)
 
+    def split(self, counts: Sequence[int]) -> list["BatchForces"]:
+        """The result cut along the samples into consecutive parts of ``counts`` samples
+        (e.g. ``[t.n_samples for t in trajectories]`` when their samples were concatenated
+        into one motion): one BatchForces (M, counts[k], L) each, views of this one."""
+        edges = np.cumsum([0, *counts])
+        if edges[-1] != self.forces.shape[1] or np.any(np.diff(edges) < 0):
+            raise KinematicsError(f"counts: must be >= 0 and add up to the {self.forces.shape[1]} samples, "
+                                  f"got {list(counts)}")
+        return [BatchForces(self.forces[:, a:b], self.lengths[:, a:b], self.speeds[:, a:b], self.errors)
+                for a, b in zip(edges[:-1], edges[1:])]
+
 
 def actuator_forces_batch(mechanisms: Sequence[Mechanism], X, Xdot=None, Xddot=None, *,
                           times=None, external_wrench=None, singular_tol: float = 1e-6,
@@ -232,7 +243,8 @@ def actuator_forces_batch(mechanisms: Sequence[Mechanism], X, Xdot=None, Xddot=N
     or gas law), e.g. ``[geometry.mechanism(p, pwcs=True) for p in candidate_params]``.
     ``X`` (N, 6), ``Xdot``, ``Xddot`` (default zero): the platform-origin motion
     (displacement from home; ``zh`` of each mechanism only shifts P). Several trajectories
-    are evaluated in one call by concatenating their samples (rows are independent).
+    are evaluated in one call by concatenating their samples (rows are independent;
+    :meth:`BatchForces.split` cuts the result back).
     ``external_wrench``: (6,) or (N, 6) on the load, moment about P, base frame.
 
     Returns :class:`BatchForces` with (M, N, L) arrays: row m equals

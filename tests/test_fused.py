@@ -123,6 +123,14 @@ def test_batch_of_geometries_equals_each_mechanism_and_pinocchio(pwcs):
             assert rel_err(out.forces[m], ref.leg_forces) < REL
     # the candidates really differ
     assert rel_err(out.forces[1], out.forces[0]) > 1e-3
+    # cut back into the six trajectories: each part is that trajectory alone
+    parts = out.split([t.n_samples for t in trajs.values()])
+    assert [p.forces.shape[1] for p in parts] == [t.n_samples for t in trajs.values()]
+    tr = trajs["roll"]
+    alone = fused.actuator_forces_batch(mechs, tr.X, tr.Xdot, tr.Xddot)
+    np.testing.assert_array_equal(parts[3].forces, alone.forces)
+    np.testing.assert_array_equal(parts[3].speeds, alone.speeds)
+    assert "add up to" in _message(lambda: out.split([1, 2]))
 
 
 def test_batch_of_random_mechanisms_with_different_bodies_loads_and_gravity():
