@@ -359,7 +359,7 @@ def test_long_csv_is_refused_before_it_is_parsed(tmp_path, monkeypatch):
     path = tmp_path / "long.csv"
     path.write_text(rows(3000))
     parsed = []
-    monkeypatch.setattr("stewart_pin.trajectory.files._parse_rows", lambda *a: parsed.append(1))
+    monkeypatch.setattr("stewart_pin._tables._CsvReader.blocks", lambda *a: parsed.append(1))
     with pytest.raises(TrajectoryError, match=r"3000 samples x 8 kB per sample .* needs ~24 MB; this "
                                               r"machine has 20 MB available"):
         read_trajectory(path, memory=20_000_000)

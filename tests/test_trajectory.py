@@ -286,7 +286,7 @@ def test_write_csv_atomic(tmp_path, monkeypatch):
     def boom(*args, **kwargs):
         raise RuntimeError("disk full")
 
-    monkeypatch.setattr(np, "savetxt", boom)
+    monkeypatch.setattr("stewart_pin._tables.TableWriter.write", boom)
     with pytest.raises(RuntimeError, match="disk full"):
         write_trajectory(tr, target)
     assert target.read_text() == "old content\n"

@@ -44,10 +44,11 @@ import numpy as np
 from ..errors import TrajectoryError
 
 __all__ = ["Derive", "NoisyDerivativesError", "NoiseReport", "noise_report", "derive_spline",
-           "derive_smooth", "derive"]
+           "derive_smooth", "derive", "overlap"]
 
 Derive = Literal["auto", "spline", "smooth"]
 SPLINE_DEGREE = 5
+SPLINE_OVERLAP = 64  # samples; see overlap()
 FILTER_ORDER = 4
 NOISE_TOLERANCE = 0.05
 
@@ -95,16 +96,44 @@ def derive_spline(times, X) -> tuple[np.ndarray, np.ndarray]:
     return spline.derivative(1)(times), spline.derivative(2)(times)
 
 
+def _butter(cutoff: float, h: float):
+    """(b, a) of the Butterworth low-pass at ``cutoff`` Hz for sample step ``h`` s;
+    TrajectoryError for a cutoff outside (0, Nyquist)."""
+    from scipy import signal
+
+    nyquist = 0.5 / h
+    if not (isinstance(cutoff, (int, float)) and math.isfinite(cutoff) and 0 < cutoff < nyquist):
+        raise TrajectoryError(f"cutoff: must be a frequency in (0, {nyquist:g}) Hz (below the "
+                              f"Nyquist frequency of this log), got {cutoff!r}")
+    return signal.butter(FILTER_ORDER, cutoff / nyquist)
+
+
+def overlap(how: Derive, cutoff: float | None = None, step: float | None = None) -> int:
+    """Samples of overlap on each side of a window of a log that make the derivatives
+    derived on the window (by ``how``, ``cutoff`` Hz, sample step ``step`` s) equal those
+    derived on the whole log to rounding, at the window's samples farther than that from
+    its edges (what streaming a long log in chunks uses, :mod:`stewart_pin.trajectory.files`).
+
+    Both derivations are global, but what happens at one sample fades with the distance:
+    the interpolating quintic spline's response to a change at one knot decays by the
+    root of largest modulus of the degree-5 Euler-Frobenius polynomial, 0.43 per sample
+    (:data:`SPLINE_OVERLAP` = 64 samples: 0.43^64 ~ 1e-23); the low-pass's transient by the
+    modulus ``r`` of its slowest pole per sample, so ``ln(1e-17) / ln(r)`` samples
+    (about 16 / cutoff seconds), each pass; the spline then works on the smoothed values.
+    """
+    if how != "smooth":
+        return SPLINE_OVERLAP
+    _, a = _butter(cutoff, step)
+    r = float(np.max(np.abs(np.roots(a))))
+    return int(math.ceil(math.log(1e-17) / math.log(r))) + SPLINE_OVERLAP
+
+
 def smooth(times, X, cutoff: float) -> np.ndarray:
     """``X`` (N, k) through the zero-phase Butterworth low-pass at ``cutoff`` Hz."""
     from scipy import signal
 
     h = _uniform_step(np.asarray(times, dtype=float), "derive smooth")
-    nyquist = 0.5 / h
-    if not (isinstance(cutoff, (int, float)) and math.isfinite(cutoff) and 0 < cutoff < nyquist):
-        raise TrajectoryError(f"cutoff: must be a frequency in (0, {nyquist:g}) Hz (below the "
-                              f"Nyquist frequency of this log), got {cutoff!r}")
-    b, a = signal.butter(FILTER_ORDER, cutoff / nyquist)
+    b, a = _butter(cutoff, h)
     X = np.asarray(X, dtype=float)
     # odd extension over ten cutoff periods settles the filter before the data begins
     # (measured: 5x smaller end errors than Gustafsson's end conditions)

@@ -1,50 +1,111 @@
-"""Trajectory files: CSV in and out, and a name-or-path resolver for the command line."""
+"""Trajectory files: CSV and Parquet in and out, whole or streamed in chunks of bounded
+memory, and a name-or-path resolver for the command line.
+
+Streaming (:func:`read_chunks`): a long log is read a block at a time
+(:mod:`stewart_pin._tables`) and handed out as :class:`Chunk` s, each a
+:class:`~stewart_pin.trajectory.record.Trajectory` of ``chunk_size`` samples of its own
+plus :data:`CONTEXT` samples of its neighbours on each side (what the energy integrals
+need to cross a chunk edge exactly, :func:`stewart_pin.trajectory.integrals.split_integral`).
+Derived derivatives (:mod:`stewart_pin.trajectory.derive`) are global: each chunk's are
+derived on a window of the log that reaches :func:`~stewart_pin.trajectory.derive.overlap`
+samples beyond it on each side, far enough that they equal those derived on the whole log
+to rounding (tested to 1e-9 relative on the forces and statistics). Reading the whole file
+(:func:`read_trajectory`) is the same code with one chunk.
+"""
 
 from __future__ import annotations
 
-import csv
-import io
 import warnings
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Iterator
 
 import numpy as np
 
-from .._io import atomic_path, count_lines, read_text
+from .._io import count_lines
+from .._tables import open_table, table_format, table_writer
 from ..errors import TrajectoryError
 from ..params import DOF_NAMES
 from .record import (ACCELERATION_COLUMNS, CSV_COLUMNS, POSITION_COLUMNS, VELOCITY_COLUMNS,
                      Trajectory, check_increasing, check_samples)
-from .derive import Derive
+from .derive import Derive, overlap
 from .derive import derive as derive_poses
 from .standard import standard_trajectory, workspace_of
 
-__all__ = ["DerivedDerivativesWarning", "read_trajectory", "write_trajectory", "resolve_trajectory"]
+__all__ = ["DerivedDerivativesWarning", "Chunk", "CHUNK_SAMPLES", "CONTEXT", "read_trajectory",
+           "read_chunks", "chunks_of", "write_trajectory", "resolve_trajectory", "trajectory_chunks"]
 
 _SPLINE_DEGREE = 5
 _MIN_SPLINE_ROWS = _SPLINE_DEGREE + 1
+CHUNK_SAMPLES = 20_000
+"""Default samples per chunk of a streamed trajectory: ~160 MB in the force computation
+(:data:`~stewart_pin.trajectory.record.SAMPLE_BYTES`), and long enough that the
+per-chunk overhead is small."""
+CONTEXT = 32
+"""Samples of context a chunk carries from each neighbour: the not-a-knot cubic spline
+of the energy integrals forgets a change 32 samples away to 0.27^32 ~ 1e-18."""
 
 
 class DerivedDerivativesWarning(UserWarning):
     """A trajectory file lacked velocity and/or acceleration columns; they were derived."""
 
 
-# ----------------------------------------------------------------------------- CSV
+@dataclass(frozen=True)
+class Chunk:
+    """A piece of a streamed trajectory: ``trajectory`` holds the samples ``start ..
+    start + n - 1`` of the whole (0-based), its own samples ``own`` (a slice of it) and up
+    to :data:`CONTEXT` samples of context before and after them. The own samples of the
+    chunks of a trajectory partition it, in order."""
+
+    trajectory: Trajectory
+    start: int
+    own: slice
+
+    @property
+    def own_start(self) -> int:
+        """Index in the whole trajectory of the first own sample."""
+        return self.start + self.own.start
+
+
+def chunks_of(traj: Trajectory, chunk_size: int | None = None) -> Iterator[Chunk]:
+    """``traj`` (in memory) as :class:`Chunk` s of ``chunk_size`` own samples (None: one
+    chunk), with :data:`CONTEXT` samples of context."""
+    n = traj.n_samples
+    size = n if chunk_size is None else chunk_size
+    for s in range(0, n, size):
+        e = min(s + size, n)
+        lo, hi = max(0, s - CONTEXT), min(n, e + CONTEXT)
+        if (lo, hi) == (0, n):
+            yield Chunk(traj, 0, slice(0, n))
+            continue
+        part = Trajectory(traj.times[lo:hi], traj.X[lo:hi], traj.Xdot[lo:hi], traj.Xddot[lo:hi],
+                          traj.name, traj.notes)
+        yield Chunk(part, lo, slice(s - lo, e - lo))
+
+
+# ----------------------------------------------------------------------------- reading
+_ADVICE = "split it into shorter files or resample it at a lower rate"
+
+
 def read_trajectory(path, memory: int | None = None, *, derive: Derive = "auto",
                     cutoff: float | None = None) -> Trajectory:
-    """Read a trajectory CSV.
+    """Read a whole trajectory file: CSV, or Parquet (``.parquet``, needs pyarrow: the
+    ``parquet`` extra).
 
-    Header (first line, any column order): ``t,x,y,z,roll,pitch,yaw`` required; optionally
-    all six of ``x_dot .. yaw_dot`` and/or all six of ``x_ddot .. yaw_ddot``. SI units,
-    radians, rows in strictly increasing ``t``; blank lines are ignored. Rows are numbered
-    1.. after the header. Accepted as written: UTF-8 with or without a byte-order mark,
-    LF, CRLF or CR line ends, spaces around cells and column names, column names in any
-    letter case (``T,X,Roll``).
+    Columns (CSV header line, Parquet column names; any order): ``t,x,y,z,roll,pitch,yaw``
+    required; optionally all six of ``x_dot .. yaw_dot`` and/or all six of ``x_ddot ..
+    yaw_ddot``. SI units, radians, rows in strictly increasing ``t``; blank lines are
+    ignored. Rows are numbered 1.. after the header. Accepted as written: UTF-8 with or
+    without a byte-order mark, LF, CRLF or CR line ends, spaces around cells and column
+    names, column names in any letter case (``T,X,Roll``). CSV is parsed by numpy's C
+    parser, block by block (:mod:`stewart_pin._tables`).
 
     A file whose samples would not fit in memory in the force computation
     (:func:`~stewart_pin.trajectory.record.check_samples`; ``memory``: the bytes allowed,
     default what the machine has available) is refused before it is parsed; the lines are
-    counted in bounded memory. Raises FileError (unreadable, not UTF-8) or
-    TrajectoryError naming the row, line and column at fault.
+    counted in bounded memory (a long log can be streamed instead: :func:`read_chunks`).
+    Raises FileError (unreadable, not UTF-8, not Parquet, no pyarrow) or TrajectoryError
+    naming the row, line and column at fault.
 
     Without derivative columns, ``derive`` says how they are derived
     (:mod:`stewart_pin.trajectory.derive`): ``"auto"`` (default: the spline below for a
@@ -64,37 +125,123 @@ def read_trajectory(path, memory: int | None = None, *, derive: Derive = "auto",
     """
     path = Path(path)
     where = f"trajectory {str(path)!r}"
-    lines = count_lines(path, "trajectory")
-    check_samples(max(lines - 1, 0), where, "split it into shorter files or resample it "
-                  "at a lower rate", available=memory)
-    rows = csv.reader(io.StringIO(read_text(path, "trajectory")))
-    try:
-        # (line number 1-based, cells) of the non-blank rows
-        numbered = ((ln + 1, r) for ln, r in enumerate(rows) if any(c.strip() for c in r))
-        first = next(numbered, None)
-        if first is None:
-            raise TrajectoryError(f"{where}: file is empty (expected a header line "
-                                  f"{','.join(('t',) + POSITION_COLUMNS)})")
-        header = _header(first[1], where)
-        groups = _column_groups(header, where)
-        values, line_of = _parse_rows(header, numbered, lines - first[0], where)
-    except csv.Error as exc:
-        raise TrajectoryError(f"{where}: not a CSV file ({exc})") from None
-    bad = ~np.isfinite(values)
-    if bad.any():
-        r, c = (int(v) for v in np.argwhere(bad)[0])
-        raise TrajectoryError(
-            f"{where}: row {r + 1} (line {line_of[r]}), column {header[c]}: "
-            f"{float(values[r, c])!r} is not finite"
-        )
-    n = len(values)
-    need = 2 if all(groups.values()) else _MIN_SPLINE_ROWS
-    if n < need:
-        absent = " and ".join(k for k, present in groups.items() if not present)
-        why = ("" if need == 2 else
-               f" to derive the {absent} by a quintic spline (or give the {absent} columns)")
-        raise TrajectoryError(f"{where}: has {n} data rows, needs at least {need}{why}")
-    return _trajectory(path, where, header, values, groups, derive, cutoff)
+    table = _open(path, where)
+    rows = table.n_rows if table.n_rows is not None else max(count_lines(path, "trajectory") - 1, 0)
+    check_samples(rows, where, _ADVICE, available=memory)
+    (chunk,) = _chunks(table, path, where, None, derive, cutoff, memory)
+    return chunk.trajectory
+
+
+def read_chunks(path, chunk_size: int = CHUNK_SAMPLES, *, derive: Derive = "auto",
+                cutoff: float | None = None, memory: int | None = None) -> Iterator[Chunk]:
+    """Stream the trajectory file ``path`` (as :func:`read_trajectory` reads it) as
+    :class:`Chunk` s of ``chunk_size`` own samples (the last one shorter), in order, in
+    memory bounded by the chunk size (the module docstring says how derived derivatives
+    stay exact across chunks). Each chunk held is checked against the memory rule
+    (:func:`~stewart_pin.trajectory.record.check_samples`, ``memory`` bytes allowed).
+    Errors as :func:`read_trajectory`, raised when the chunk that holds the bad row is
+    read (chunks before it were already handed out)."""
+    if isinstance(chunk_size, bool) or not isinstance(chunk_size, (int, np.integer)) or chunk_size < 1:
+        raise TrajectoryError(f"chunk_size: must be an integer >= 1 (samples), got {chunk_size!r}")
+    path = Path(path)
+    where = f"trajectory {str(path)!r}"
+    return _chunks(_open(path, where), path, where, int(chunk_size), derive, cutoff, memory)
+
+
+def trajectory_chunks(name_or_path: str, robot_or_workspace, sample_rate: float = 1000.0,
+                      chunk_size: int | None = CHUNK_SAMPLES, *, derive: Derive = "auto",
+                      cutoff: float | None = None) -> Iterator[Chunk]:
+    """:func:`resolve_trajectory` in chunks: a standard trajectory (in memory) or an
+    existing trajectory file streamed by :func:`read_chunks` (``chunk_size`` None: one
+    chunk)."""
+    if name_or_path not in DOF_NAMES and Path(name_or_path).exists():
+        if chunk_size is None:
+            return chunks_of(read_trajectory(name_or_path, derive=derive, cutoff=cutoff))
+        return read_chunks(name_or_path, chunk_size, derive=derive, cutoff=cutoff)
+    return chunks_of(resolve_trajectory(name_or_path, robot_or_workspace, sample_rate), chunk_size)
+
+
+def _open(path: Path, where: str):
+    table = open_table(path, "trajectory", f" (expected a header line {','.join(('t',) + POSITION_COLUMNS)})",
+                       TrajectoryError)
+    table.header = _header(table.names, where)
+    table.groups = _column_groups(table.header, where)
+    return table
+
+
+def _chunks(table, path: Path, where: str, chunk_size: int | None, derive: Derive,
+            cutoff: float | None, memory: int | None) -> Iterator[Chunk]:
+    """The chunks of an open table (``chunk_size`` None: one chunk of everything)."""
+    header, groups = table.header, table.groups
+    derived = _derivation(groups, derive, cutoff, where)
+    index = {name: header.index(name) for name in header}
+    t_col = index["t"]
+    ncol = len(header)
+    need = 2 if not derived else _MIN_SPLINE_ROWS
+    size = chunk_size
+    pad = None  # derivation overlap (samples), known once the step is
+    buf = np.empty((0, ncol))
+    buf_start = 0  # index of buf[0] in the whole
+    own = 0        # first own sample of the next chunk
+    blocks = table.blocks(header, where)
+    eof = False
+    while True:
+        block = next(blocks, None)
+        if block is None:
+            eof = True
+        else:
+            check_increasing(np.concatenate([buf[-1:, t_col], block[:, t_col]]), where, "t",
+                             first_row=buf_start + len(buf) - (len(buf) > 0))
+            buf = np.concatenate([buf, block]) if len(buf) else block
+        total = buf_start + len(buf)  # rows read so far (all of them at the end)
+        if eof and total < need:
+            absent = " and ".join(k for k, present in groups.items() if not present)
+            why = ("" if need == 2 else
+                   f" to derive the {absent} by a quintic spline (or give the {absent} columns)")
+            raise TrajectoryError(f"{where}: has {total} data rows, needs at least {need}{why}")
+        if pad is None and (eof or len(buf) >= 2):
+            pad = _overlap(derived, derive, cutoff, buf[:, t_col]) if derived else 0
+        if pad is None:
+            continue
+        while own < total:
+            end = total if size is None else min(own + size, total)
+            reach = end + CONTEXT + pad
+            if not eof and (size is None or reach > total):
+                break  # the window must reach farther than what was read
+            lo, hi = max(0, own - CONTEXT), min(total, end + CONTEXT)
+            check_samples(hi - lo, where, _ADVICE, available=memory)
+            w0, w1 = max(0, lo - pad), min(total, hi + pad)
+            traj = _trajectory(path, where, index, buf[w0 - buf_start:w1 - buf_start], groups,
+                               derive, cutoff, keep=slice(lo - w0, hi - w0), warn=own == 0)
+            yield Chunk(traj, lo, slice(own - lo, end - lo))
+            own = end
+            drop = max(0, own - CONTEXT - pad) - buf_start
+            if drop > 0:
+                buf, buf_start = buf[drop:], buf_start + drop
+        if eof:
+            return
+
+
+def _derivation(groups: dict[str, bool], derive: Derive, cutoff, where: str) -> list[str]:
+    """Which derivative groups are derived; TrajectoryError for a combination of columns
+    and derive options that does not go together."""
+    if groups["velocity"]:
+        if derive == "smooth" or cutoff is not None:
+            raise TrajectoryError(f"{where}: has velocity columns; derive smooth / a cutoff is for "
+                                  "logs of positions only")
+        return [] if groups["acceleration"] else ["acceleration"]
+    if groups["acceleration"]:
+        raise TrajectoryError(f"{where}: has acceleration columns but no velocity columns "
+                              "(give x_dot..yaw_dot too, or neither)")
+    return ["velocity", "acceleration"]
+
+
+def _overlap(derived: list[str], derive: Derive, cutoff, times: np.ndarray) -> int:
+    if derive == "smooth" and derived == ["velocity", "acceleration"]:
+        if cutoff is None:
+            return 0  # derive() names the missing cutoff
+        return overlap("smooth", cutoff, float(np.mean(np.diff(times))))
+    return overlap("spline")
 
 
 def _header(header_row: list[str], where: str) -> list[str]:
@@ -120,29 +267,6 @@ def _header(header_row: list[str], where: str) -> list[str]:
     return header
 
 
-def _parse_rows(header: list[str], numbered, max_rows: int, where: str):
-    """The data rows (at most ``max_rows``) as floats (N, columns) and their line
-    numbers (N,)."""
-    ncol = len(header)
-    values = np.empty((max(max_rows, 0), ncol))
-    line_of = np.empty(len(values), dtype=np.int64)
-    n = 0
-    for n, (line, cells) in enumerate(numbered, start=1):
-        if len(cells) != ncol:
-            raise TrajectoryError(
-                f"{where}: row {n} (line {line}) has {len(cells)} cells, the header has {ncol}"
-            )
-        line_of[n - 1] = line
-        for c, cell in enumerate(cells):
-            try:
-                values[n - 1, c] = float(cell)
-            except ValueError:
-                raise TrajectoryError(
-                    f"{where}: row {n} (line {line}), column {header[c]}: not a number: {cell!r}"
-                ) from None
-    return values[:n], line_of[:n]
-
-
 def _column_groups(header: list[str], where: str) -> dict[str, bool]:
     """Which derivative groups the header has; TrajectoryError for a missing position
     column or an incomplete group."""
@@ -165,21 +289,19 @@ def _column_groups(header: list[str], where: str) -> dict[str, bool]:
     return groups
 
 
-def _trajectory(path: Path, where: str, header: list[str], values: np.ndarray,
-                groups: dict[str, bool], derive: Derive, cutoff: float | None) -> Trajectory:
-    """The trajectory of parsed CSV values; derives absent derivative groups."""
+def _trajectory(path: Path, where: str, index: dict[str, int], values: np.ndarray,
+                groups: dict[str, bool], derive: Derive, cutoff: float | None, keep: slice,
+                warn: bool) -> Trajectory:
+    """The trajectory of the rows ``values`` of a file (a window of it), its rows ``keep``;
+    derives absent derivative groups on the whole window (with a warning if ``warn``)."""
     from scipy.interpolate import make_interp_spline  # scipy loads only when a file is read
 
-    col = {name: values[:, header.index(name)] for name in header}
+    col = {name: values[:, k] for name, k in index.items()}
     times = col["t"]
-    check_increasing(times, where, "t")
     X = np.column_stack([col[c] for c in POSITION_COLUMNS])
     notes = [f"read from {path}"]
     derived = []
     if groups["velocity"]:
-        if derive == "smooth" or cutoff is not None:
-            raise TrajectoryError(f"{where}: has velocity columns; derive smooth / a cutoff is for "
-                                  "logs of positions only")
         Xdot = np.column_stack([col[c] for c in VELOCITY_COLUMNS])
         if groups["acceleration"]:
             Xddot = np.column_stack([col[c] for c in ACCELERATION_COLUMNS])
@@ -188,9 +310,6 @@ def _trajectory(path: Path, where: str, header: list[str], values: np.ndarray,
             Xddot = spline.derivative(1)(times)
             derived.append("acceleration (x_ddot..yaw_ddot) = d/dt of the quintic interpolating "
                            "spline of the given velocities")
-    elif groups["acceleration"]:
-        raise TrajectoryError(f"{where}: has acceleration columns but no velocity columns "
-                              "(give x_dot..yaw_dot too, or neither)")
     else:
         X, Xdot, Xddot = derive_poses(times, X, derive, cutoff, where=where)
         if derive == "smooth":
@@ -202,24 +321,25 @@ def _trajectory(path: Path, where: str, header: list[str], values: np.ndarray,
                         "acceleration (x_ddot..yaw_ddot) = d2/dt2 of the same spline"
                         + (" (no measurement noise found)" if derive == "auto" else "")]
     if derived:
-        text = (f"{where}: derivative columns absent, derived: " + "; ".join(derived))
         notes.append("derived " + "; ".join(derived))
-        warnings.warn(text, DerivedDerivativesWarning, stacklevel=3)
-    return Trajectory(times, X, Xdot, Xddot, path.stem, tuple(notes))
+        if warn:
+            text = (f"{where}: derivative columns absent, derived: " + "; ".join(derived))
+            warnings.warn(text, DerivedDerivativesWarning, stacklevel=4)
+    return Trajectory(times[keep], X[keep], Xdot[keep], Xddot[keep], path.stem, tuple(notes))
 
 
 def write_trajectory(traj: Trajectory, path) -> Path:
-    """Write all 19 columns (``t``, positions, ``*_dot``, ``*_ddot``) with ``%.17g`` (exact
-    round trip). Atomic (:func:`stewart_pin._io.atomic_path`): on any error no file is left
-    and an existing ``path`` is untouched. Returns the path."""
+    """Write all 19 columns (``t``, positions, ``*_dot``, ``*_ddot``) as CSV (``%.17g``:
+    exact round trip) or Parquet (``.parquet``, float64; needs pyarrow). Atomic
+    (:func:`stewart_pin._io.atomic_path`): on any error no file is left and an existing
+    ``path`` is untouched. Returns the path."""
     path = Path(path)
+    table_format(path, "trajectory")
     directory = path.parent if str(path.parent) else Path(".")
     if not directory.is_dir():
         raise TrajectoryError(f"trajectory: cannot write {str(path)!r}: directory {str(directory)!r} does not exist")
-    data = np.column_stack([traj.times, traj.X, traj.Xdot, traj.Xddot])
-    with atomic_path(path) as tmp, open(tmp, "w", newline="") as fh:
-        fh.write(",".join(CSV_COLUMNS) + "\n")
-        np.savetxt(fh, data, fmt="%.17g", delimiter=",")
+    with table_writer(path, CSV_COLUMNS, "trajectory") as out:
+        out.write(np.column_stack([traj.times, traj.X, traj.Xdot, traj.Xddot]))
     return path
 
 

@@ -162,12 +162,14 @@ def check_samples(n: int, what: str, advice: str, available: int | None = None) 
                  "(the force computation)", advice, TrajectoryError, available)
 
 
-def check_increasing(times: np.ndarray, label: str, column: str = "times") -> None:
-    """Raise TrajectoryError naming the first row whose time does not increase."""
+def check_increasing(times: np.ndarray, label: str, column: str = "times", first_row: int = 0) -> None:
+    """Raise TrajectoryError naming the first row whose time does not increase (rows
+    numbered from 1; ``times[0]`` is row ``first_row + 1``: a block of a longer file)."""
     bad = np.diff(times) <= 0
     if bad.any():
-        row = int(np.argmax(bad)) + 1  # 0-based index of the offending sample
+        k = int(np.argmax(bad)) + 1  # index in times of the offending sample
+        row = first_row + k  # its 0-based index in the whole
         raise TrajectoryError(
             f"{label}: {column} must be strictly increasing; row {row + 1} has t = "
-            f"{float(times[row])!r} after t = {float(times[row - 1])!r} at row {row}"
+            f"{float(times[k])!r} after t = {float(times[k - 1])!r} at row {row}"
         )

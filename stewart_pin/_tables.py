@@ -1,0 +1,315 @@
+"""Numeric tables on disk, read and written in blocks (bounded memory at any length): CSV
+(a header line of column names, then rows of numbers) and Parquet (optional: pyarrow, the
+``parquet`` extra).
+
+CSV rows are parsed by numpy's C parser (``np.loadtxt``) a block of lines at a time;
+a block it does not take (a cell that is not a number, a wrong cell count, a value that
+is not finite, a quoted cell, a line of spaces) is parsed again cell by cell, which either
+accepts it (blank lines and quoted numbers are valid) or raises the error naming the row,
+the line and the column. Rows are numbered 1.. after the header, over the whole file.
+Accepted as written: UTF-8 with or without a byte-order mark, LF, CRLF or CR line ends,
+spaces around cells, blank lines (ignored). CSV is written with ``%.17g`` (an exact round
+trip), by one C-level format per block of rows (no per-row Python). Parquet is read one
+record batch at a time and written one row group per block.
+
+Writes are atomic (:func:`stewart_pin._io.atomic_path`): a table file appears complete or
+not at all.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Iterator, Sequence
+
+import numpy as np
+
+from ._io import atomic_path, reading
+from .errors import FileError, StewartPinError
+
+__all__ = ["FORMATS", "table_format", "require_pyarrow", "TableReader", "open_table",
+           "TableWriter", "table_writer", "write_table"]
+
+FORMATS = {".csv": "csv", ".parquet": "parquet"}
+"""Table file formats by file extension (lower case)."""
+
+BLOCK_BYTES = 1 << 22  # CSV text parsed per block (4 MB: ~10,000 rows of 19 numbers)
+BATCH_ROWS = 65536     # Parquet rows per record batch read
+
+
+def table_format(path: str | Path, what: str) -> str:
+    """``"csv"`` or ``"parquet"`` from the extension of ``path``; FileError naming ``what``
+    and the path for any other."""
+    fmt = FORMATS.get(Path(path).suffix.lower())
+    if fmt is None:
+        raise FileError(f"{what} {str(path)!r}: unknown file type {Path(path).suffix or '(none)'!r}; "
+                        f"allowed: {', '.join(FORMATS)}")
+    return fmt
+
+
+def require_pyarrow(path: str | Path, what: str):
+    """The ``pyarrow.parquet`` module, or FileError naming the file and the extra to install."""
+    try:
+        import pyarrow.parquet as pq
+    except ImportError:
+        raise FileError(f"{what} {str(path)!r}: Parquet files need pyarrow; install it with "
+                        "pip install 'stewart-pin[parquet]'") from None
+    return pq
+
+
+# ----------------------------------------------------------------------------- reading
+class TableReader:
+    """The column ``names`` of a table file (as written) and its rows in blocks.
+
+    ``blocks(columns, where)`` yields float arrays (n, len(names)), in file order, for the
+    columns in header order; ``columns`` are the names errors use, ``where`` their prefix.
+    ``n_rows``: the number of data rows when the format records it (Parquet), else None.
+    """
+
+    names: list[str]
+    n_rows: int | None = None
+    error: type[StewartPinError] = StewartPinError
+
+    def blocks(self, columns: Sequence[str], where: str) -> Iterator[np.ndarray]:
+        raise NotImplementedError
+
+
+def open_table(path: str | Path, what: str, empty_hint: str = "",
+               error: type[StewartPinError] = StewartPinError) -> TableReader:
+    """A :class:`TableReader` of the CSV or Parquet file ``path`` (by its extension; a file
+    of any other extension is read as CSV). Raises FileError (missing, unreadable, not
+    UTF-8, no pyarrow for Parquet) or ``error`` naming the path for an empty file
+    (``empty_hint``: what the header should be) and, from :meth:`TableReader.blocks`,
+    for a bad cell (its row, line and column)."""
+    path = Path(path)
+    if FORMATS.get(path.suffix.lower()) == "parquet":
+        reader: TableReader = _ParquetReader(path, what)
+    else:
+        reader = _CsvReader(path, what, empty_hint, error)
+    reader.error = error
+    return reader
+
+
+def _not_utf8(label: str, exc: UnicodeDecodeError, lines_before: int) -> FileError:
+    data = exc.object
+    line = lines_before + data.count(b"\n", 0, exc.start) + 1
+    column = exc.start - (data.rfind(b"\n", 0, exc.start) + 1) + 1
+    return FileError(f"{label}: not UTF-8 text (byte 0x{data[exc.start]:02x} at line {line}, "
+                     f"column {column}); save it as UTF-8")
+
+
+def _blank(cells: list[str]) -> bool:
+    return not any(c.strip() for c in cells)
+
+
+class _CsvReader(TableReader):
+    def __init__(self, path: Path, what: str, empty_hint: str, error: type[StewartPinError]):
+        self.path, self.what = path, what
+        self.label = f"{what} {str(path)!r}"
+        with reading(path, what):
+            self._fh = open(path, "rb")
+        self._lines = 0   # lines consumed before self._text
+        self._text = ""   # decoded text after the header, not yet parsed
+        self._eof = False
+        first = True
+        while True:  # the header: the first non-blank line
+            if not self._fill(first):
+                self._fh.close()
+                raise error(f"{self.label}: file is empty{empty_hint}")
+            first = False
+            while "\n" in self._text or self._eof and self._text:
+                line, _, rest = self._text.partition("\n")
+                self._text, self._lines = rest, self._lines + 1
+                try:
+                    cells = next(csv.reader([line]), [])
+                except csv.Error as exc:
+                    raise error(f"{self.label}: not a CSV file ({exc})") from None
+                if not _blank(cells):
+                    self.names = cells
+                    return
+
+    def _fill(self, first: bool = False) -> bool:
+        """Read the next block of whole lines into ``self._text``; False at the end."""
+        if self._eof:
+            return bool(self._text)
+        try:
+            raw = self._fh.read(BLOCK_BYTES)
+        except OSError as exc:
+            self._fh.close()
+            raise FileError(f"{self.label}: cannot read ({exc.strerror or exc})") from None
+        if first and raw.startswith(b"\xef\xbb\xbf"):
+            raw = raw[3:]
+        if len(raw) < BLOCK_BYTES:
+            self._eof = True
+            self._fh.close()
+        else:  # cut after the last line end; the rest starts the next block
+            cut = max(raw.rfind(b"\n"), raw.rfind(b"\r") if b"\n" not in raw else -1) + 1
+            if cut > 0:
+                self._fh.seek(cut - len(raw), 1)
+                raw = raw[:cut]
+        lines_before = self._lines + self._text.count("\n")
+        try:
+            text = raw.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            self._fh.close()
+            raise _not_utf8(self.label, exc, lines_before) from None
+        self._text += text.replace("\r\n", "\n").replace("\r", "\n")
+        return bool(self._text)
+
+    def blocks(self, columns: Sequence[str], where: str) -> Iterator[np.ndarray]:
+        ncol = len(columns)
+        row = 0  # data rows before this block
+        while self._fill() or self._text:
+            text = self._text
+            if not self._eof:  # keep a partial last line for the next block
+                cut = text.rfind("\n") + 1
+                text, self._text = text[:cut], text[cut:]
+            else:
+                self._text = ""
+            values = _fast_rows(text, ncol)
+            if values is None:
+                values = _parse_rows(text, columns, row, self._lines, where, self.error)
+            self._lines += text.count("\n")
+            row += len(values)
+            if len(values):
+                yield values
+            if self._eof and not self._text:
+                return
+
+
+def _fast_rows(text: str, ncol: int) -> np.ndarray | None:
+    """The rows of ``text`` by numpy's C parser, or None when it does not take them all
+    as ``ncol`` finite numbers (then :func:`_parse_rows` decides)."""
+    if not text.strip():
+        return np.empty((0, ncol))
+    try:
+        values = np.loadtxt(io.StringIO(text), delimiter=",", dtype=float, ndmin=2)
+    except ValueError:
+        return None
+    if values.shape[1] != ncol or not np.isfinite(values).all():
+        return None
+    return values
+
+
+def _parse_rows(text: str, columns: Sequence[str], row0: int, line0: int, where: str,
+                error: type[StewartPinError] = StewartPinError) -> np.ndarray:
+    """The rows of ``text`` cell by cell (``row0`` data rows and ``line0`` lines before
+    it); ``error`` naming the row, line and column of a bad cell."""
+    ncol = len(columns)
+    out = []
+    try:
+        for ln, cells in enumerate(csv.reader(io.StringIO(text)), start=line0 + 1):
+            if _blank(cells):
+                continue
+            n = row0 + len(out) + 1
+            if len(cells) != ncol:
+                raise error(f"{where}: row {n} (line {ln}) has {len(cells)} cells, the header has {ncol}")
+            vals = []
+            for c, cell in enumerate(cells):
+                try:
+                    v = float(cell)
+                except ValueError:
+                    raise error(f"{where}: row {n} (line {ln}), column {columns[c]}: "
+                                          f"not a number: {cell!r}") from None
+                if not np.isfinite(v):
+                    raise error(f"{where}: row {n} (line {ln}), column {columns[c]}: "
+                                          f"{v!r} is not finite")
+                vals.append(v)
+            out.append(vals)
+    except csv.Error as exc:
+        raise error(f"{where}: not a CSV file ({exc})") from None
+    return np.array(out, dtype=float).reshape(len(out), ncol)
+
+
+class _ParquetReader(TableReader):
+    def __init__(self, path: Path, what: str):
+        pq = require_pyarrow(path, what)
+        label = f"{what} {str(path)!r}"
+        with reading(path, what):
+            try:
+                self._file = pq.ParquetFile(path)
+            except (OSError, ValueError) as exc:  # pyarrow.ArrowInvalid is a ValueError
+                raise FileError(f"{label}: not a Parquet file ({exc})") from None
+        self.names = list(self._file.schema_arrow.names)
+        self.n_rows = int(self._file.metadata.num_rows)
+        self.label = label
+
+    def blocks(self, columns: Sequence[str], where: str) -> Iterator[np.ndarray]:
+        import pyarrow as pa
+
+        schema = self._file.schema_arrow
+        for name, field in zip(columns, schema):
+            if not (pa.types.is_floating(field.type) or pa.types.is_integer(field.type)):
+                raise self.error(f"{where}: column {name} must hold numbers, has type {field.type}")
+        row = 0
+        for batch in self._file.iter_batches(batch_size=BATCH_ROWS, use_threads=False):
+            values = np.empty((batch.num_rows, len(columns)))
+            for c in range(len(columns)):
+                values[:, c] = batch.column(c).to_numpy(zero_copy_only=False)
+            bad = ~np.isfinite(values)
+            if bad.any():
+                r, c = (int(v) for v in np.argwhere(bad)[0])
+                what = "missing" if batch.column(c).is_null()[r].as_py() else f"{float(values[r, c])!r}"
+                raise self.error(f"{where}: row {row + r + 1}, column {columns[c]}: {what} is not finite")
+            row += len(values)
+            yield values
+
+
+# ----------------------------------------------------------------------------- writing
+class TableWriter:
+    """Writes a table of numbers block by block (made by :func:`table_writer`).
+
+    ``columns``: the column names; ``rows``: rows written so far. :meth:`write` takes a
+    block (n, len(columns)). CSV: a header line, then the rows with ``%.17g`` (exact
+    round trip), one C-level format per block; Parquet: float64 columns, one row group
+    per block.
+    """
+
+    def __init__(self, fh, fmt: str, columns: Sequence[str]):
+        self._fh, self.format, self.columns, self.rows = fh, fmt, list(columns), 0
+        if fmt == "csv":
+            fh.write(",".join(self.columns) + "\n")
+            self._row_format = ",".join(["%.17g"] * len(self.columns)) + "\n"
+
+    def write(self, values: np.ndarray) -> None:
+        values = np.asarray(values, dtype=float)
+        if values.ndim != 2 or values.shape[1] != len(self.columns):
+            raise ValueError(f"table block must have shape (n, {len(self.columns)}), got {list(values.shape)}")
+        if not len(values):
+            return
+        if self.format == "csv":  # the whole block in one format call: no Python loop over rows
+            self._fh.write((self._row_format * len(values)) % tuple(values.ravel().tolist()))
+        else:
+            import pyarrow as pa
+
+            self._fh.write_table(pa.table({c: values[:, k] for k, c in enumerate(self.columns)}))
+        self.rows += len(values)
+
+
+@contextmanager
+def table_writer(path: str | Path, columns: Sequence[str], what: str = "output") -> Iterator[TableWriter]:
+    """A :class:`TableWriter` to ``path`` (CSV or Parquet by its extension,
+    :func:`table_format`), atomically (:func:`stewart_pin._io.atomic_path`): the file
+    appears at its path only when the ``with`` block ends without an error."""
+    fmt = table_format(path, what)
+    if fmt == "parquet":
+        require_pyarrow(path, what)
+    with atomic_path(path) as tmp:
+        if fmt == "csv":
+            with open(tmp, "w", newline="") as fh:
+                yield TableWriter(fh, fmt, columns)
+        else:
+            import pyarrow as pa
+            import pyarrow.parquet as pq
+
+            with pq.ParquetWriter(tmp, pa.schema([(c, pa.float64()) for c in columns])) as fh:
+                yield TableWriter(fh, fmt, columns)
+
+
+def write_table(path: str | Path, columns: Sequence[str], values: np.ndarray, what: str = "output") -> Path:
+    """Write ``values`` (n, len(columns)) as one table (:func:`table_writer`); the path."""
+    with table_writer(path, columns, what) as w:
+        w.write(values)
+    return Path(path)
