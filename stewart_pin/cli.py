@@ -97,6 +97,41 @@ def _output(example: str | None, folder: bool = False):
     return check
 
 
+def _table_output(example: str):
+    """An argparse ``type`` for a table output (CSV or Parquet by its extension; Parquet
+    needs pyarrow): checked before any work."""
+    def check(value: str) -> str:
+        from ._tables import require_pyarrow, table_format
+
+        _output(example)(value)
+        try:
+            if table_format(value, "output") == "parquet":
+                require_pyarrow(value, "output")
+        except StewartPinError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+        return value
+
+    return check
+
+
+def _chunk_size(value: str) -> int:
+    try:
+        n = int(value)
+    except ValueError:
+        n = 0
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1 (samples per chunk), got {value!r}")
+    return n
+
+
+def _add_chunk_size(p: argparse.ArgumentParser) -> None:
+    from .trajectory import CHUNK_SAMPLES
+
+    p.add_argument("--chunk-size", type=_chunk_size, default=CHUNK_SAMPLES,
+                   help=f"trajectory files are streamed in chunks of this many samples, in bounded "
+                        f"memory, with the same result as in one piece (default {CHUNK_SAMPLES})")
+
+
 def _add_config(p: argparse.ArgumentParser) -> None:
     p.add_argument("--config", "-c", default=None,
                    help="robot description (TOML path or built-in name; default: fum)")
@@ -105,7 +140,8 @@ def _add_config(p: argparse.ArgumentParser) -> None:
 def _add_trajectory_opts(p: argparse.ArgumentParser, required: bool = True, many: bool = False) -> None:
     kw = dict(nargs="+") if many else {}
     p.add_argument("--trajectory", "-t", required=required, action=_Trajectories, **kw,
-                   help="standard trajectory name (surge, sway, heave, roll, pitch, yaw) or CSV path"
+                   help="standard trajectory name (surge, sway, heave, roll, pitch, yaw) or a CSV or "
+                        "Parquet (.parquet, needs pyarrow) file"
                         + ("; several may be given" if many else ""))
     p.add_argument("--sample-rate", type=float, default=_Default(1000.0),
                    help="sample rate of standard trajectories (Hz, default 1000)")
@@ -117,11 +153,19 @@ def _add_trajectory_opts(p: argparse.ArgumentParser, required: bool = True, many
 
 
 def _resolve(args, name: str, robot_or_params):
-    """A -t value: a standard trajectory or a CSV read with --derive/--cutoff."""
+    """A -t value: a standard trajectory or a trajectory file read with --derive/--cutoff."""
     from .trajectory import resolve_trajectory
 
     return resolve_trajectory(name, robot_or_params, args.sample_rate, derive=args.derive,
                               cutoff=args.cutoff)
+
+
+def _chunks(args, name: str, robot_or_params, chunk_size: int | None):
+    """A -t value in chunks (:func:`stewart_pin.trajectory.trajectory_chunks`)."""
+    from .trajectory import trajectory_chunks
+
+    return trajectory_chunks(name, robot_or_params, args.sample_rate, chunk_size,
+                             derive=args.derive, cutoff=args.cutoff)
 
 
 # ------------------------------------------------------------------- subcommands
@@ -135,23 +179,26 @@ def _cmd_info(args) -> int:
 
 def _cmd_check(args) -> int:
     from ._io import atomic_write_json
-    from .feasibility import PoseSet, check, feasibility_model, home_poses
+    from .feasibility import FeasibilityReport, PoseSet, check_chunked, feasibility_model, home_poses
     from .params import load_params
     from .report import format_feasibility, violation_lines
-    from .trajectory import standard_trajectories, workspace_grid
+    from .trajectory import chunks_of, standard_trajectories, workspace_grid
 
     params = load_params(args.config)
     if args.trajectory:
-        trajs = [_resolve(args, t, params) for t in args.trajectory]
+        streams = [_chunks(args, t, params, args.chunk_size) for t in args.trajectory]
     else:
         params.require("workspace", purpose="check without --trajectory (the six standard trajectories)")
-        trajs = list(standard_trajectories(params, args.sample_rate).values())
-    sets = [home_poses(), *trajs]
+        streams = [chunks_of(tr) for tr in standard_trajectories(params, args.sample_rate).values()]
+    fm = feasibility_model(params)
+    sets = [check_chunked(fm, [(0, home_poses())])]
+    for chunks in streams:  # each trajectory streamed: its own samples, chunk by chunk
+        sets.append(check_chunked(fm, ((c.own_start, PoseSet(c.trajectory.name, c.trajectory.X[c.own],
+                                                              c.trajectory.times[c.own])) for c in chunks)))
     if args.grid_points is not None:
         params.require("workspace", purpose="--grid-points (the workspace grid)")
-        sets.append(PoseSet("grid", workspace_grid(params.workspace, args.grid_points)))
-    fm = feasibility_model(params)
-    report = check(fm, sets).to_dict()
+        sets.append(check_chunked(fm, [(0, PoseSet("grid", workspace_grid(params.workspace, args.grid_points)))]))
+    report = FeasibilityReport(tuple(sets)).to_dict()
     report = {"robot": params.name, "poses": sum(s["poses"] for s in report["sets"]),
               "leg_pairs": len(fm.leg_pairs), **report}
     print(f"feasibility of {params.name}: {report['poses']} poses "
@@ -181,30 +228,53 @@ def _trajectory(args, robot):
 
 
 def _cmd_forces(args) -> int:
-    from .forces import actuator_forces
+    from contextlib import ExitStack
+
+    from ._io import atomic_write_json
+    from ._tables import table_writer
     from .model import load
-    from .report import write_forces_csv, write_reactions_csv
+    from .report import forces_table, reactions_table
+    from .study import stream_forces
 
     robot = load(args.config)
-    traj = _trajectory(args, robot)
-    res = actuator_forces(robot, traj, args.method, pwcs=False if args.no_pwcs else None,
-                          condition_limit=args.condition_limit)
-    print(write_forces_csv(res, args.out))
-    if args.reactions:
-        print(write_reactions_csv(res, args.reactions))
+    # --plot draws every sample: the whole trajectory in one chunk (the memory rule applies to all)
+    chunks = _chunks(args, args.trajectory, robot, None if args.plot else args.chunk_size)
+    outputs = [(args.out, forces_table)] + ([(args.reactions, reactions_table)] if args.reactions else [])
+    kept = []
+    with ExitStack() as stack:  # the files appear complete, or not at all
+        writers = {}
+
+        def write(part):
+            for path, table in outputs:
+                columns, rows = table(part)
+                if path not in writers:
+                    writers[path] = stack.enter_context(table_writer(path, columns))
+                writers[path].write(rows)
+            if args.plot:
+                kept.append(part)
+
+        acc = stream_forces(robot, chunks, args.method, pwcs=False if args.no_pwcs else None,
+                            condition_limit=args.condition_limit, each=write)
+    for path, _ in outputs:
+        print(path)
+    part = kept[0] if kept else None
     if args.plot:
         from .plots import plot_forces
 
-        print(plot_forces(res, args.plot))
-    f = res.actuator_forces
-    k = np.unravel_index(np.argmax(np.abs(f)), f.shape)
-    print(f"{traj.name}: max {f.max():.1f} N, min {f.min():.1f} N; largest |force| "
-          f"{f[k]:.1f} N on actuator {k[1] + 1} at t = {res.times[k[0]]:.3f} s "
-          f"({res.method}, {'with' if res.pwcs else 'without'} PWCS)")
-    if args.reactions or res.pneumatic_pressures is not None:
-        from .study import pneumatic_bands
-
-        for b in pneumatic_bands([res]):
+        print(plot_forces(part, args.plot))
+    name, method, pwcs = acc.trajectory, acc.method, acc.pwcs
+    lo, hi = acc.extremes
+    f, leg, t = acc.peak
+    print(f"{name}: max {hi:.1f} N, min {lo:.1f} N; largest |force| "
+          f"{f:.1f} N on actuator {leg} at t = {t:.3f} s "
+          f"({method}, {'with' if pwcs else 'without'} PWCS)")
+    if args.stats:
+        print(atomic_write_json(args.stats, {
+            "trajectory": name, "method": method, "pwcs": pwcs, "samples": acc.n_samples,
+            "statistics": acc.statistics().to_dict(),
+            "pneumatic": [vars(b) for b in acc.bands()]}))
+    if args.reactions or acc.gas:
+        for b in acc.bands():
             gas = "" if b.pressure_min is None else \
                 f", gas pressure {b.pressure_min / 1e5:.4f} to {b.pressure_max / 1e5:.4f} bar abs"
             print(f"pneumatic leg {b.leg}: force {b.force_min:.1f} to {b.force_max:.1f} N{gas}")
@@ -496,6 +566,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_trajectory_opts(p, required=False, many=True)  # default: the six; home always
     p.add_argument("--grid-points", type=int, default=None,
                    help="also check the workspace grid with this many points per DoF")
+    _add_chunk_size(p)
     p.add_argument("--json", default=None, type=_output("check.json"), help="also write the report as JSON")
     p.set_defaults(func=_cmd_check)
 
@@ -513,11 +584,18 @@ def build_parser() -> argparse.ArgumentParser:
     _add_trajectory_opts(p)
     _add_method(p)
     p.add_argument("--no-pwcs", action="store_true", help="without the pneumatic legs")
-    p.add_argument("--out", "-o", required=True, type=_output("forces.csv"),
-                   help="CSV file: t,f1,...,f9 (N, + pushing; f1..f6 without PWCS)")
+    p.add_argument("--out", "-o", required=True, type=_table_output("forces.csv"),
+                   help="CSV (or .parquet, needs pyarrow) file: t,f1,...,f9 (N, + pushing; f1..f6 "
+                        "without PWCS), written chunk by chunk")
     p.add_argument("--plot", default=None, type=_output("forces.png"),
-                   help="also write a PNG of the six actuator forces")
-    p.add_argument("--reactions", default=None, type=_output("reactions.csv"),
+                   help="also write a PNG of the six actuator forces (holds the whole trajectory "
+                        "in memory: no streaming)")
+    p.add_argument("--stats", default=None, type=_output("stats.json"),
+                   help="also write the per-actuator statistics as JSON: max, min, mean, RMS force, "
+                        "peak power, motoring and braking energy, and the motor figures with a "
+                        "[drive] table (as the study reports them)")
+    _add_chunk_size(p)
+    p.add_argument("--reactions", default=None, type=_table_output("reactions.csv"),
                    help="also write the joint reactions (spherical-joint forces; U-joint moments "
                         "with --method analytic; gas springs: each pneumatic leg's gas pressure) as CSV "
                         "and print each pneumatic leg's force and pressure band")

@@ -54,7 +54,7 @@ from __future__ import annotations
 
 import enum
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Iterable, Mapping, Protocol
 
 import numpy as np
@@ -76,6 +76,7 @@ __all__ = [
     "feasibility_model",
     "PoseValues",
     "pose_values",
+    "check_chunked",
     "pressure_values",
     "body_distances",
     "segment_distance",
@@ -648,6 +649,36 @@ def _check_set(fm: FeasibilityModel, poses: Poses) -> SetReport:
     return SetReport(poses.name, X.shape[0], tuple(out))
 
 
+def check_chunked(fm: FeasibilityModel, chunks: Iterable[tuple[int, Poses]]) -> SetReport:
+    """The :class:`SetReport` of one pose set checked chunk by chunk (bounded memory):
+    ``chunks`` yields (index of the chunk's first pose in the set, its poses), in order,
+    the chunks partitioning the set (named by the first chunk's name). Worst values and where they are (sample
+    index in the whole set, time) are combined exactly: the first worst in time wins, as
+    over the whole set; violating poses add up."""
+    worst: list[Constraint] | None = None
+    n = 0
+    name = "poses"
+    for offset, poses in chunks:
+        part = _check_set(fm, poses)
+        name = name if worst is not None else part.name
+        n += part.n_poses
+        here = [replace(c, where=replace(c.where, poses=name, sample=c.where.sample + offset))
+                for c in part.constraints]
+        if worst is None:
+            worst = here
+            continue
+        merged = []
+        for old, new in zip(worst, here):
+            lower = CONSTRAINTS[old.name].bound is Bound.LOWER
+            better = new.value < old.value if lower else new.value > old.value
+            best = new if better else old
+            merged.append(replace(best, violating_poses=old.violating_poses + new.violating_poses))
+        worst = merged
+    if worst is None:
+        raise KinematicsError(f"{name}: no poses")
+    return SetReport(name, n, tuple(worst))
+
+
 def check(fm: FeasibilityModel, pose_sets: Iterable[Poses]) -> FeasibilityReport:
     """Check every pose of ``pose_sets`` (:class:`PoseSet`, trajectories: anything with
     ``name``, ``X`` (N, 6), ``times`` (N,) or None) against the constraints of ``fm``.
@@ -655,7 +686,7 @@ def check(fm: FeasibilityModel, pose_sets: Iterable[Poses]) -> FeasibilityReport
     Returns a :class:`FeasibilityReport`; raises :class:`KinematicsError` for bad poses
     or when no pose set is given.
     """
-    sets = tuple(_check_set(fm, p) for p in pose_sets)
+    sets = tuple(check_chunked(fm, [(0, p)]) for p in pose_sets)
     if not sets:
         raise KinematicsError("pose_sets: give at least one set of poses")
     return FeasibilityReport(sets)

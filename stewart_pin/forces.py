@@ -65,6 +65,16 @@ class ForceResult:
         """(N, 6) forces of the electric actuators."""
         return self.forces[:, :6]
 
+    def part(self, samples: slice) -> "ForceResult":
+        """The result at the samples ``samples`` only (a chunk's own samples; views)."""
+        def cut(a):
+            return None if a is None else a[samples]
+
+        return ForceResult(self.times[samples], self.forces[samples], self.leg_lengths[samples],
+                           self.leg_speeds[samples], self.power[samples],
+                           self.spherical_reactions[samples], cut(self.ujoint_moments), self.method,
+                           self.pwcs, self.trajectory, cut(self.pneumatic_pressures))
+
 
 def check_method(method) -> Method:
     """``method`` if it is one of :data:`Method`, else StewartPinError saying which are."""

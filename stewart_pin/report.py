@@ -14,7 +14,7 @@ from .study import CASES, StudyResult
 
 __all__ = ["robot_summary", "format_summary", "format_feasibility", "violation_lines",
            "study_summary_markdown", "format_study", "pneumatic_band_table", "write_study",
-           "write_forces_csv",
+           "write_forces_csv", "forces_table", "reactions_table",
            "write_reactions_csv"]
 
 
@@ -345,26 +345,19 @@ def write_study(study: StudyResult, out: str | Path) -> list[Path]:
 
 
 # ----------------------------------------------------------------------------- forces
-def write_forces_csv(res, path: str | Path) -> Path:
-    """``t,f1,...,fL`` (s, N; + pushing), one column per leg of the result: L = 9 with the
-    PWCS (f7-f9 the pneumatic legs), 6 without; atomically."""
-    from ._io import atomic_path
-
-    header = "t," + ",".join(f"f{k}" for k in range(1, res.forces.shape[1] + 1))
-    with atomic_path(path) as tmp:
-        np.savetxt(tmp, np.column_stack([res.times, res.forces]), delimiter=",",
-                   header=header, comments="", fmt="%.17g")
-    return Path(path)
+def forces_table(res) -> tuple[list[str], np.ndarray]:
+    """The forces file's columns ``t,f1,...,fL`` (s, N; + pushing; one per leg of the
+    result: L = 9 with the PWCS, f7-f9 the pneumatic legs, 6 without) and rows."""
+    return (["t"] + [f"f{k}" for k in range(1, res.forces.shape[1] + 1)],
+            np.column_stack([res.times, res.forces]))
 
 
-def write_reactions_csv(res, path: str | Path) -> Path:
-    """Joint reactions for joint sizing, atomically: per leg i the force the leg exerts on
-    the platform at its spherical joint, ``s{i}_x, s{i}_y, s{i}_z`` (N, base frame), and,
-    with the analytic method, the universal joint's reaction moment on the leg
-    ``u{i}_x, u{i}_y, u{i}_z`` (N m, base frame; along the U cross's normal z_i); for gas
-    springs, each pneumatic leg's absolute gas pressure ``p7, p8, p9`` (Pa)."""
-    from ._io import atomic_path
-
+def reactions_table(res) -> tuple[list[str], np.ndarray]:
+    """Joint reactions for joint sizing, columns and rows: per leg i the force the leg
+    exerts on the platform at its spherical joint, ``s{i}_x, s{i}_y, s{i}_z`` (N, base
+    frame), and, with the analytic method, the universal joint's reaction moment on the
+    leg ``u{i}_x, u{i}_y, u{i}_z`` (N m, base frame; along the U cross's normal z_i); for
+    gas springs, each pneumatic leg's absolute gas pressure ``p7, p8, p9`` (Pa)."""
     n_legs = res.spherical_reactions.shape[1]
     cols = [res.times[:, None], res.spherical_reactions.reshape(len(res.times), -1)]
     names = ["t"] + [f"s{i}_{c}" for i in range(1, n_legs + 1) for c in "xyz"]
@@ -374,7 +367,19 @@ def write_reactions_csv(res, path: str | Path) -> Path:
     if res.pneumatic_pressures is not None:
         cols.append(res.pneumatic_pressures)
         names += [f"p{i}" for i in range(7, n_legs + 1)]
-    with atomic_path(path) as tmp:
-        np.savetxt(tmp, np.column_stack(cols), delimiter=",", header=",".join(names),
-                   comments="", fmt="%.17g")
-    return Path(path)
+    return names, np.column_stack(cols)
+
+
+def write_forces_csv(res, path: str | Path) -> Path:
+    """Write :func:`forces_table` of ``res`` (CSV, or Parquet for a ``.parquet`` path),
+    atomically."""
+    from ._tables import write_table
+
+    return write_table(path, *forces_table(res))
+
+
+def write_reactions_csv(res, path: str | Path) -> Path:
+    """Write :func:`reactions_table` of ``res`` (CSV or Parquet), atomically."""
+    from ._tables import write_table
+
+    return write_table(path, *reactions_table(res))

@@ -53,7 +53,7 @@ from .kinematics import stroke_violations
 from .model import StewartRobot
 from .params import DOF_NAMES
 from .params import Drive
-from .trajectory import (Trajectory, acceleration_breaks, check_samples, split_integral,
+from .trajectory import (Chunk, Trajectory, acceleration_breaks, check_samples, split_integral,
                          standard_trajectories, workspace_grid)
 from .validation import check_int
 
@@ -61,6 +61,7 @@ __all__ = ["STATS", "DRIVE_STATS", "CASES", "LegStatistics", "DriveStatistics", 
            "PwcsEffect", "TrajectoryStudy", "RankingRow", "StaticForces", "StaticSummary",
            "PneumaticBand", "StudyResult", "trajectory_statistics", "drive_statistics", "holding",
            "static_summary", "static_forces", "pwcs_effect", "critical_ranking", "pneumatic_bands",
+           "StreamStatistics", "stream_forces",
            "run_study"]
 
 STATS = ("max", "min", "mean", "rms", "peak_power", "motoring_energy", "braking_energy",
@@ -264,37 +265,139 @@ class StaticForces:
 
 
 # ----------------------------------------------------------------------------- steps
-def _rms(x: np.ndarray) -> np.ndarray:
-    return np.sqrt((x ** 2).mean(axis=0))
+class StreamStatistics:
+    """The statistics of one force computation fed chunk by chunk (:meth:`add`), combined
+    exactly: maxima, minima and the sample where |force| peaks over the chunks; mean and
+    RMS from sums over the samples (each counted once: a chunk's own ones); the energy
+    integrals by :func:`~stewart_pin.trajectory.split_integral` over each chunk's span,
+    from its first own sample to the next chunk's first, on splines reaching into the
+    chunk's context (so the sum equals the whole's integral to rounding). The whole
+    trajectory in one chunk is :func:`trajectory_statistics`.
+
+    After the chunks: :meth:`statistics` (:class:`LegStatistics`, six electric legs; the
+    motor figures with ``drive``), :meth:`bands` (per pneumatic leg, :class:`PneumaticBand`),
+    ``n_samples``, ``trajectory``, ``method``, ``pwcs``, ``gas`` (gas-spring pressures
+    computed) of the results, ``peak`` = (force N, actuator 1-based, time s) of the largest
+    |electric actuator force| (the first in time on ties), ``extremes`` = (min, max) N
+    over the electric actuators.
+    """
+
+    def __init__(self, drive: Drive | None = None):
+        self.drive = drive
+        self.n_samples = 0
+        self.peak: tuple[float, int, float] | None = None
+        self._max = self._min = self._sum = self._sq = self._pmax = None
+        self._mot = np.zeros(6)
+        self._brk = np.zeros(6)
+        self._tq_max = self._tq_sq = self._speed_max = None
+        self._band: list[np.ndarray] | None = None  # [force min, force max, p min, p max] (Lp,)
+
+    @staticmethod
+    def _fold(old, new, how):
+        return new if old is None else how(old, new)
+
+    def add(self, res: ForceResult, chunk) -> None:
+        """Fold in the force result ``res`` computed on ``chunk.trajectory``
+        (:class:`~stewart_pin.trajectory.Chunk`; its own samples count)."""
+        traj, own = chunk.trajectory, chunk.own
+        t = res.times
+        span = (t[own.start], t[own.stop] if own.stop < len(t) else t[-1])
+        motoring, braking = split_integral(t, res.power[:, :6], acceleration_breaks(traj), span)
+        self._mot, self._brk = self._mot + motoring, self._brk + braking
+        part = res.part(own)
+        f, p = part.actuator_forces, part.power[:, :6]
+        fold = self._fold
+        self._max = fold(self._max, f.max(axis=0), np.maximum)
+        self._min = fold(self._min, f.min(axis=0), np.minimum)
+        self._sum = fold(self._sum, f.sum(axis=0), np.add)
+        self._sq = fold(self._sq, (f ** 2).sum(axis=0), np.add)
+        self._pmax = fold(self._pmax, np.abs(p).max(axis=0), np.maximum)
+        k = np.unravel_index(np.argmax(np.abs(f)), f.shape)
+        if self.peak is None or abs(f[k]) > abs(self.peak[0]):
+            self.peak = (float(f[k]), int(k[1]) + 1, float(part.times[k[0]]))
+        self.n_samples += len(f)
+        self.trajectory, self.method, self.pwcs = res.trajectory, res.method, res.pwcs
+        self.gas = res.pneumatic_pressures is not None
+        if self.drive is not None:
+            torque = self.drive.motor_torque(f, p)
+            self._tq_max = fold(self._tq_max, np.abs(torque).max(axis=0), np.maximum)
+            self._tq_sq = fold(self._tq_sq, (torque ** 2).sum(axis=0), np.add)
+            self._speed_max = fold(self._speed_max, np.abs(self.drive.motor_speed(part.leg_speeds[:, :6])).max(axis=0),
+                                   np.maximum)
+        if part.pwcs:
+            self._band = _merge_bands(self._band, part)
+
+    @property
+    def extremes(self) -> tuple[float, float]:
+        return float(self._min.min()), float(self._max.max())
+
+    def statistics(self) -> LegStatistics:
+        n = self.n_samples
+        motoring, braking = self._mot, self._brk
+        moved = np.maximum(motoring, -braking)
+        residual = np.divide(motoring + braking, moved, out=np.zeros(6), where=moved > 0)
+        stats = (self._max, self._min, self._sum / n, np.sqrt(self._sq / n), self._pmax,
+                 motoring, braking, residual)
+        drive = None
+        if self.drive is not None:
+            d = self.drive
+            rms_torque = np.sqrt(self._tq_sq / n)
+            kt = d.torque_constant
+            vals = (self._tq_max, rms_torque, self._speed_max, self._tq_max / kt, rms_torque / kt,
+                    motoring / d.efficiency_motoring, braking * d.efficiency_braking)
+            drive = DriveStatistics(*(tuple(v.tolist()) for v in vals))
+        return LegStatistics(*(tuple(v.tolist()) for v in stats), drive=drive)
+
+    def bands(self) -> tuple[PneumaticBand, ...]:
+        return _bands(self._band)
+
+
+def _merge_bands(band: list[np.ndarray] | None, res: ForceResult) -> list[np.ndarray]:
+    """``band`` ([force min, force max(, pressure min, pressure max)] per pneumatic leg)
+    widened by the pneumatic legs of ``res``."""
+    f, p = res.forces[:, 6:], res.pneumatic_pressures
+    new = [f.min(axis=0), f.max(axis=0)] + ([] if p is None else [p.min(axis=0), p.max(axis=0)])
+    if band is None:
+        return new
+    return [np.minimum(o, n) if i % 2 == 0 else np.maximum(o, n) for i, (o, n) in enumerate(zip(band, new))]
+
+
+def _bands(band: list[np.ndarray] | None) -> tuple[PneumaticBand, ...]:
+    if band is None:
+        return ()
+    gas = len(band) == 4
+    return tuple(PneumaticBand(7 + j, float(band[0][j]), float(band[1][j]),
+                               float(band[2][j]) if gas else None, float(band[3][j]) if gas else None)
+                 for j in range(len(band[0])))
 
 
 def trajectory_statistics(res: ForceResult, trajectory: Trajectory,
                           drive: Drive | None = None) -> LegStatistics:
     """Per-leg statistics (6 electric legs) of one force result along ``trajectory`` (the
     one it was computed on: its acceleration jumps split the energy integrals), see the
-    module docstring; with ``drive`` the motor figures too."""
-    f = res.actuator_forces
-    p = res.power[:, :6]
-    motoring, braking = split_integral(res.times, p, acceleration_breaks(trajectory))
-    moved = np.maximum(motoring, -braking)
-    residual = np.divide(motoring + braking, moved, out=np.zeros(6), where=moved > 0)
-    stats = (f.max(axis=0), f.min(axis=0), f.mean(axis=0), _rms(f), np.abs(p).max(axis=0),
-             motoring, braking, residual)
-    return LegStatistics(*(tuple(v.tolist()) for v in stats),
-                         drive=None if drive is None else drive_statistics(res, drive, motoring, braking))
+    module docstring; with ``drive`` the motor figures too. (:class:`StreamStatistics`
+    with one chunk.)"""
+    acc = StreamStatistics(drive)
+    acc.add(res, Chunk(trajectory, 0, slice(0, trajectory.n_samples)))
+    return acc.statistics()
 
 
-def drive_statistics(res: ForceResult, drive: Drive, motoring: np.ndarray,
-                     braking: np.ndarray) -> DriveStatistics:
-    """The motor figures (:class:`DriveStatistics`) of one force result through ``drive``;
-    ``motoring``, ``braking`` (6,) J: the leg energies of :func:`trajectory_statistics`."""
-    torque = drive.motor_torque(res.actuator_forces, res.power[:, :6])
-    peak_torque, rms_torque = np.abs(torque).max(axis=0), _rms(torque)
-    kt = drive.torque_constant
-    vals = (peak_torque, rms_torque, np.abs(drive.motor_speed(res.leg_speeds[:, :6])).max(axis=0),
-            peak_torque / kt, rms_torque / kt, motoring / drive.efficiency_motoring,
-            braking * drive.efficiency_braking)
-    return DriveStatistics(*(tuple(v.tolist()) for v in vals))
+def stream_forces(robot: StewartRobot, chunks, method: Method = "analytic", pwcs: bool | None = None,
+                  *, condition_limit: float | None = None, each=None) -> StreamStatistics:
+    """Actuator forces along a trajectory given as chunks
+    (:func:`~stewart_pin.trajectory.read_chunks`, :func:`~stewart_pin.trajectory.chunks_of`),
+    one chunk at a time in bounded memory: :func:`~stewart_pin.forces.actuator_forces` on
+    each chunk (the dynamics are per sample), ``each(part)`` called with the
+    :class:`~stewart_pin.forces.ForceResult` of its own samples (e.g. to write them), and
+    the statistics folded into the returned :class:`StreamStatistics` (drive figures with
+    the robot's ``[drive]``)."""
+    acc = StreamStatistics(robot.params.drive)
+    for chunk in chunks:
+        res = actuator_forces(robot, chunk.trajectory, method, pwcs, condition_limit=condition_limit)
+        acc.add(res, chunk)
+        if each is not None:
+            each(res.part(chunk.own))
+    return acc
 
 
 def holding(robot: StewartRobot, method: Method = "analytic", pwcs: bool | None = None) -> Holding:
@@ -338,17 +441,13 @@ def static_forces(robot: StewartRobot, poses: np.ndarray, method: Method = "anal
 
 def pneumatic_bands(results) -> tuple[PneumaticBand, ...]:
     """Per pneumatic leg (7-9) the :class:`PneumaticBand` over the force results
-    ``results`` (an iterable of :class:`~stewart_pin.forces.ForceResult` with the PWCS)."""
-    results = [r for r in results if r.pwcs]
-    if not results:
-        return ()
-    f = np.concatenate([r.forces[:, 6:] for r in results])
-    p = None if results[0].pneumatic_pressures is None else np.concatenate(
-        [r.pneumatic_pressures for r in results])
-    return tuple(PneumaticBand(7 + j, float(f[:, j].min()), float(f[:, j].max()),
-                               None if p is None else float(p[:, j].min()),
-                               None if p is None else float(p[:, j].max()))
-                 for j in range(f.shape[1]))
+    ``results`` (an iterable of :class:`~stewart_pin.forces.ForceResult`; those without
+    the PWCS are skipped)."""
+    band = None
+    for r in results:
+        if r.pwcs:
+            band = _merge_bands(band, r)
+    return _bands(band)
 
 
 def critical_ranking(peaks: Mapping[str, float]) -> list[RankingRow]:

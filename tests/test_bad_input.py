@@ -276,10 +276,10 @@ def _patch(monkeypatch, patch) -> None:
 
         monkeypatch.setattr(Path, "read_bytes", read_bytes)
     elif patch == "enospc":
-        def savetxt(*args, **kwargs):
+        def write(*args, **kwargs):
             raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
 
-        monkeypatch.setattr(np, "savetxt", savetxt)
+        monkeypatch.setattr("stewart_pin._tables.TableWriter.write", write)
     elif patch is not None:
         monkeypatch.setattr("stewart_pin.resources.available_memory", lambda: patch[1])
 

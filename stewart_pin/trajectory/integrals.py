@@ -68,9 +68,10 @@ def acceleration_breaks(trajectory: Trajectory) -> tuple[Break, ...]:
     return tuple(out)
 
 
-def split_integral(times: np.ndarray, values: np.ndarray,
-                   breaks: tuple[Break, ...] = ()) -> tuple[np.ndarray, np.ndarray]:
-    """The time integrals of the positive and of the negative part of ``values``.
+def split_integral(times: np.ndarray, values: np.ndarray, breaks: tuple[Break, ...] = (),
+                   span: tuple[float, float] | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The time integrals of the positive and of the negative part of ``values``, over
+    ``span`` = (start, end) s inside the samples (default: all of them).
 
     ``times`` (N,) s, increasing; ``values`` (N, L), piecewise smooth between the
     ``breaks`` (:func:`acceleration_breaks` of the trajectory they were sampled on; a
@@ -80,6 +81,11 @@ def split_integral(times: np.ndarray, values: np.ndarray,
     spline's sign changes (found where the samples, or the break values, change sign;
     ``scipy.optimize.brentq``). Returns ``(positive, negative)`` (L,) each in the unit
     of ``values`` x s: ``positive >= 0 >= negative``, and their sum is the integral.
+
+    ``span`` is how a long signal is integrated in chunks exactly: each chunk integrates
+    from its first own sample to the next chunk's first, on splines through its samples
+    and some context samples beyond (a cubic spline forgets a change k samples away to
+    0.27^k), so the sum over the chunks equals the integral of the whole to rounding.
     """
     from scipy.interpolate import CubicSpline
     from scipy.optimize import brentq
@@ -90,9 +96,10 @@ def split_integral(times: np.ndarray, values: np.ndarray,
     starts = [0] + [b.sample + 1 for b in breaks]
     ends = [b.sample for b in breaks] + [n - 1]
     limits = [t[0]] + [b.time for b in breaks] + [t[-1]]
+    lo, hi = (t[0], t[-1]) if span is None else span
     positive, negative = np.zeros(L), np.zeros(L)
     for j, (s, e) in enumerate(zip(starts, ends)):
-        a, b = limits[j], limits[j + 1]
+        a, b = max(limits[j], lo), min(limits[j + 1], hi)
         if b <= a:
             continue
         if e == s:  # one sample: constant over its sliver
@@ -102,8 +109,10 @@ def split_integral(times: np.ndarray, values: np.ndarray,
             continue
         spline = CubicSpline(t[s:e + 1], y[s:e + 1], axis=0)
         prim = spline.antiderivative()
-        pts = np.concatenate([[a], t[s:e + 1], [b]])
-        vals = np.vstack([spline(a), y[s:e + 1], spline(b)])
+        inside = slice(s + int(np.searchsorted(t[s:e + 1], a, "right")),
+                       s + int(np.searchsorted(t[s:e + 1], b, "left")))
+        pts = np.concatenate([[a], t[inside], [b]])
+        vals = np.vstack([spline(a), y[inside], spline(b)])
         for c in range(L):
             v = vals[:, c]
             change = np.flatnonzero(v[:-1] * v[1:] < 0)
