@@ -139,9 +139,10 @@ class _CsvReader(TableReader):
         except OSError as exc:
             self._fh.close()
             raise FileError(f"{self.label}: cannot read ({exc.strerror or exc})") from None
+        short = len(raw) < BLOCK_BYTES
         if first and raw.startswith(b"\xef\xbb\xbf"):
             raw = raw[3:]
-        if len(raw) < BLOCK_BYTES:
+        if short:
             self._eof = True
             self._fh.close()
         else:  # cut after the last line end; the rest starts the next block

@@ -75,11 +75,8 @@ def chunks_of(traj: Trajectory, chunk_size: int | None = None) -> Iterator[Chunk
     for s in range(0, n, size):
         e = min(s + size, n)
         lo, hi = max(0, s - CONTEXT), min(n, e + CONTEXT)
-        if (lo, hi) == (0, n):
-            yield Chunk(traj, 0, slice(0, n))
-            continue
-        part = Trajectory(traj.times[lo:hi], traj.X[lo:hi], traj.Xdot[lo:hi], traj.Xddot[lo:hi],
-                          traj.name, traj.notes)
+        part = traj if (lo, hi) == (0, n) else Trajectory(
+            traj.times[lo:hi], traj.X[lo:hi], traj.Xdot[lo:hi], traj.Xddot[lo:hi], traj.name, traj.notes)
         yield Chunk(part, lo, slice(s - lo, e - lo))
 
 

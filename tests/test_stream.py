@@ -1,0 +1,245 @@
+"""Streaming long trajectories in chunks equals the one-shot result (to 1e-9 relative):
+the chunked reader with its derivation overlap, the forces, the statistics (energy
+integrals across chunk edges and acceleration jumps, drive figures, pneumatic bands),
+the feasibility worst values and where they are; the CSV and Parquet files; the CLI."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+import stewart_pin
+from stewart_pin._tables import open_table, write_table
+from stewart_pin.cli import main
+from stewart_pin.errors import FileError, TrajectoryError
+from stewart_pin.feasibility import PoseSet, check, check_chunked, feasibility_model
+from stewart_pin.forces import actuator_forces
+from stewart_pin.params import load_params, params_from_dict, params_to_dict
+from stewart_pin.study import stream_forces, trajectory_statistics
+from stewart_pin.trajectory import (CSV_COLUMNS, CONTEXT, POSITION_COLUMNS, VELOCITY_COLUMNS,
+                                    DerivedDerivativesWarning, chunks_of, read_chunks,
+                                    read_trajectory, standard_trajectory, write_trajectory)
+from stewart_pin.trajectory.derive import overlap
+
+from .factories import sines
+
+RTOL = 1e-9
+CHUNK = 700  # samples: several chunks on the logs below, fast
+
+
+@pytest.fixture(scope="module")
+def robot():
+    d = params_to_dict(load_params("fum"))
+    d["drive"] = dict(screw_lead=0.02, gear_ratio=2.5, efficiency_motoring=0.9,
+                      efficiency_braking=0.85, torque_constant=1.6)
+    return stewart_pin.load(params_from_dict(d))
+
+
+def _log(tmp_path, name, columns, n=4000, rate=200.0, noise=0.0, seed=3):
+    t = np.arange(n) / rate
+    X, V, A = sines(t, seed, lin=0.04, ang=0.04)
+    X = X + noise * np.random.default_rng(seed).normal(size=X.shape)
+    data = {"t": t, **dict(zip(POSITION_COLUMNS, X.T)), **dict(zip(VELOCITY_COLUMNS, V.T)),
+            **{c: a for c, a in zip(CSV_COLUMNS[13:], A.T)}}
+    cols = ["t", *POSITION_COLUMNS] + {"positions": [], "velocity": list(VELOCITY_COLUMNS),
+                                       "all": list(CSV_COLUMNS[7:])}[columns]
+    path = tmp_path / name
+    write_table(path, cols[::-1], np.column_stack([data[c] for c in cols[::-1]]))  # any column order
+    return path
+
+
+def _close(a, b, what):
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    scale = np.maximum(np.abs(b).max(), 1e-300)
+    assert np.abs(a - b).max() <= RTOL * scale, (what, np.abs(a - b).max() / scale)
+
+
+def _same_stats(s1, s2):
+    d1, d2 = s1.to_dict(), s2.to_dict()
+    for k in d2:
+        if k == "drive":
+            for j in d2[k]:
+                _close(d1[k][j], d2[k][j], f"drive.{j}")
+        elif k == "net_work_residual":  # a ratio of a near-zero sum: compare the sum
+            continue
+        else:
+            _close(d1[k], d2[k], k)
+
+
+def _streamed(robot, chunks):
+    parts = []
+    acc = stream_forces(robot, chunks, each=parts.append)
+    return acc, np.concatenate([p.times for p in parts]), np.concatenate([p.forces for p in parts])
+
+
+CASES = [("positions", "auto", None, 0.0), ("positions", "spline", None, 0.0),
+         ("positions", "smooth", 5.0, 2e-5), ("velocity", "auto", None, 0.0), ("all", "auto", None, 0.0)]
+
+
+@pytest.mark.parametrize("columns, derive, cutoff, noise", CASES)
+@pytest.mark.parametrize("suffix", [".csv", ".parquet"])
+def test_streaming_equals_one_shot(tmp_path, robot, columns, derive, cutoff, noise, suffix):
+    if suffix == ".parquet":
+        pytest.importorskip("pyarrow")
+    path = _log(tmp_path, f"log{suffix}", columns, noise=noise)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DerivedDerivativesWarning)
+        whole = read_trajectory(path, derive=derive, cutoff=cutoff)
+        chunks = list(read_chunks(path, CHUNK, derive=derive, cutoff=cutoff))
+    n = whole.n_samples
+    assert len(chunks) == -(-n // CHUNK) >= 5
+    pad = overlap(derive if columns == "positions" else "spline", cutoff, 1 / 200.0)
+    assert columns == "all" or 2 * pad < n  # the windows are shorter than the log
+    # the own samples partition the log; each chunk carries its context
+    starts = [c.own_start for c in chunks]
+    assert starts == list(range(0, n, CHUNK))
+    assert all(c.trajectory.n_samples <= CHUNK + 2 * CONTEXT for c in chunks)
+    for attr in ("times", "X", "Xdot", "Xddot"):
+        got = np.concatenate([getattr(c.trajectory, attr)[c.own] for c in chunks])
+        _close(got, getattr(whole, attr), attr)
+    one = actuator_forces(robot, whole)
+    acc, t, f = _streamed(robot, chunks)
+    np.testing.assert_array_equal(t, whole.times)
+    _close(f, one.forces, "forces")
+    _same_stats(acc.statistics(), trajectory_statistics(one, whole, robot.params.drive))
+    # the feasibility worst values and where (sample, time) they are
+    fm = feasibility_model(robot.params)
+    ref = check(fm, [whole]).sets[0]
+    got = check_chunked(fm, ((c.own_start, PoseSet(c.trajectory.name, c.trajectory.X[c.own],
+                                                    c.trajectory.times[c.own])) for c in chunks))
+    assert got.n_poses == ref.n_poses == n
+    same_poses = np.array_equal(np.concatenate([c.trajectory.X[c.own] for c in chunks]), whole.X)
+    values = stewart_pin.feasibility.pose_values(fm, whole.X)
+    for a, b in zip(got.constraints, ref.constraints):
+        assert a.value == pytest.approx(b.value, rel=RTOL) and a.violating_poses == b.violating_poses
+        assert a.where.time == whole.times[a.where.sample]
+        if same_poses:  # the same worst sample; else (smoothed poses equal to rounding) one as bad
+            assert (a.where.sample, a.where.legs) == (b.where.sample, b.where.legs)
+        elif a.name.startswith("clearance"):
+            q = [tuple(pair + 1) for pair in fm.leg_pairs].index(a.where.legs)
+            assert values.clearance[a.where.sample, q] == pytest.approx(b.value, rel=RTOL)
+
+
+def test_energy_integrals_across_chunks_and_jumps(robot):
+    """A standard trajectory (acceleration jumps, some on chunk edges) in chunks: the
+    energy integrals, RMS, peaks and drive figures of the whole, to 1e-9."""
+    traj = standard_trajectory("pitch", robot.params.workspace.limits("pitch"), 500.0,
+                               robot.params.workspace.mrp)
+    one = actuator_forces(robot, traj)
+    whole = trajectory_statistics(one, traj, robot.params.drive)
+    assert min(whole.motoring_energy) > 0
+    for size in (97, 250, traj.n_samples - 1):
+        acc, t, f = _streamed(robot, chunks_of(traj, size))
+        np.testing.assert_array_equal(f, one.forces)
+        _same_stats(acc.statistics(), whole)
+        assert acc.n_samples == traj.n_samples
+        k = np.unravel_index(np.argmax(np.abs(one.actuator_forces)), (traj.n_samples, 6))
+        assert acc.peak == (one.actuator_forces[k], k[1] + 1, traj.times[k[0]])
+        assert acc.bands() == stewart_pin.study.pneumatic_bands([one])
+
+
+def test_csv_block_reader_numbers_rows_over_the_whole_file(tmp_path, monkeypatch):
+    """Errors in a later block name the row and line in the whole file; blank lines,
+    CRLF and a BOM are accepted in any block; a non-UTF-8 byte names its line."""
+    monkeypatch.setattr("stewart_pin._tables.BLOCK_BYTES", 64)  # many blocks
+    rows = [f"{i * 0.01},0,0,0,0,0,0" for i in range(60)]
+    text = "t,x,y,z,roll,pitch,yaw\r\n" + "\r\n\r\n".join(rows) + "\r\n"
+    path = tmp_path / "a.csv"
+    path.write_bytes(b"\xef\xbb\xbf" + text.encode())
+    with pytest.warns(DerivedDerivativesWarning):
+        tr = read_trajectory(path)
+    np.testing.assert_array_equal(tr.times, [i * 0.01 for i in range(60)])
+    bad = text.replace("0.5,0,0,0,0,0,0", "0.5,0,0,x,0,0,0")  # row 51, line 2 + 2 * 50
+    path.write_text(bad)
+    with pytest.raises(TrajectoryError, match=r"row 51 \(line 102\), column z: not a number: 'x'"):
+        read_trajectory(path)
+    path.write_text(text.replace("0.4,0,0,0,0,0,0", "0.2,0,0,0,0,0,0"))
+    with pytest.raises(TrajectoryError, match=r"row 41 has t = 0.2 after t = 0.39 at row 40"):
+        read_trajectory(path)
+    path.write_bytes(text.replace("0.3,0", "0.3\xb0,0").encode("latin-1"))
+    with pytest.raises(FileError, match=r"not UTF-8 text \(byte 0xb0 at line 62, column 4\)"):
+        read_trajectory(path)
+
+
+def test_writer_round_trip_and_format(tmp_path):
+    rng = np.random.default_rng(0)
+    values = rng.normal(size=(500, 4)) * 10.0 ** rng.integers(-12, 12, size=(500, 4))
+    path = write_table(tmp_path / "v.csv", ["a", "b", "c", "d"], values)
+    lines = path.read_text().splitlines()
+    assert lines[0] == "a,b,c,d" and lines[1] == ",".join("%.17g" % v for v in values[0])
+    np.testing.assert_array_equal(np.loadtxt(path, delimiter=",", skiprows=1), values)
+    pytest.importorskip("pyarrow")
+    path = write_table(tmp_path / "v.parquet", ["a", "b", "c", "d"], values)
+    table = open_table(path, "table")
+    assert table.names == ["a", "b", "c", "d"] and table.n_rows == 500
+    np.testing.assert_array_equal(np.concatenate(list(table.blocks(table.names, "v"))), values)
+
+
+def test_parquet_needs_pyarrow(tmp_path, monkeypatch):
+    import builtins
+
+    real = builtins.__import__
+
+    def no_pyarrow(name, *args, **kwargs):
+        if name.startswith("pyarrow"):
+            raise ImportError(name)
+        return real(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", no_pyarrow)
+    path = tmp_path / "x.parquet"
+    path.write_bytes(b"PAR1")
+    with pytest.raises(FileError, match=r"x.parquet'?: Parquet files need pyarrow; install it with "
+                                        r"pip install 'stewart-pin\[parquet\]'"):
+        read_trajectory(path)
+    assert main(["forces", "-t", "roll", "--sample-rate", "50", "--out", str(tmp_path / "f.parquet")]) == 2
+
+
+def test_parquet_bad_cells(tmp_path):
+    pa = pytest.importorskip("pyarrow")
+    import pyarrow.parquet as pq
+
+    t = np.arange(10) * 0.1
+    cols = {c: pa.array(np.zeros(10)) for c in POSITION_COLUMNS}
+    z = np.zeros(10)
+    z[4] = np.nan
+    pq.write_table(pa.table({"T": pa.array(t), **cols, "z": pa.array(z)}), tmp_path / "a.parquet")
+    with pytest.raises(TrajectoryError, match=r"row 5, column z: nan is not finite"):
+        read_trajectory(tmp_path / "a.parquet")
+    pq.write_table(pa.table({"t": pa.array(t), **{**cols, "x": pa.array(["a"] * 10)}}), tmp_path / "b.parquet")
+    with pytest.raises(TrajectoryError, match=r"column x must hold numbers, has type string"):
+        read_trajectory(tmp_path / "b.parquet")
+
+
+def test_cli_streams_forces_and_check(tmp_path, capsys):
+    """``forces`` in chunks writes the same file as in one chunk (CSV and Parquet), and
+    prints the same summary; ``check`` reports the same; bad inputs exit 2."""
+    path = _log(tmp_path, "log.csv", "all", n=3000)
+    outs = {}
+    for size in ("100000", "450"):
+        out = tmp_path / f"f{size}.csv"
+        assert main(["forces", "-t", str(path), "--chunk-size", size, "--out", str(out),
+                     "--stats", str(tmp_path / f"s{size}.json"), "--reactions", str(tmp_path / f"r{size}.csv")]) == 0
+        outs[size] = (out.read_text(), capsys.readouterr().out.splitlines()[-1])
+        assert main(["check", "-t", str(path), "--chunk-size", size, "--json", str(tmp_path / f"c{size}.json")]) == 0
+        capsys.readouterr()
+    ref, got = (np.loadtxt(outs[s][0].splitlines()[1:], delimiter=",") for s in ("100000", "450"))
+    _close(got, ref, "forces file")
+    assert outs["450"][1] == outs["100000"][1]
+    import json
+
+    c1, c2 = (json.loads((tmp_path / f"c{s}.json").read_text()) for s in ("100000", "450"))
+    assert [c["where"] for c in c1["constraints"]] == [c["where"] for c in c2["constraints"]]
+    pytest.importorskip("pyarrow")
+    assert main(["forces", "-t", str(path), "--chunk-size", "450", "--out", str(tmp_path / "f.parquet")]) == 0
+    back = open_table(tmp_path / "f.parquet", "forces")
+    _close(np.concatenate(list(back.blocks(back.names, "f"))), ref, "forces parquet")
+    capsys.readouterr()
+    base = ["forces", "-t", str(path)]
+    for extra, msg in ((["--chunk-size", "0", "--out", str(tmp_path / "o.csv")],
+                        "argument --chunk-size: must be an integer >= 1 (samples per chunk), got '0'"),
+                       (["--out", str(tmp_path / "f.txt")], "unknown file type '.txt'; allowed: .csv, .parquet")):
+        code = main(base + extra)
+        err = capsys.readouterr().err.strip().splitlines()
+        assert code == 2 and len(err) == 1 and msg in err[0], err
