@@ -2,7 +2,8 @@
 (a header line of column names, then rows of numbers) and Parquet (optional: pyarrow, the
 ``parquet`` extra).
 
-CSV rows are parsed by numpy's C parser (``np.loadtxt``) a block of lines at a time;
+CSV rows are parsed by a C parser (pyarrow's CSV reader when pyarrow is installed, else
+numpy's ``np.loadtxt``) a block of lines at a time;
 a block it does not take (a cell that is not a number, a wrong cell count, a value that
 is not finite, a quoted cell, a line of spaces) is parsed again cell by cell, which either
 accepts it (blank lines and quoted numbers are valid) or raises the error naming the row,
@@ -180,14 +181,39 @@ class _CsvReader(TableReader):
                 return
 
 
+def _pyarrow_csv():
+    """``pyarrow.csv`` when installed (the ``parquet`` extra), else None."""
+    try:
+        import pyarrow.csv as pc
+    except ImportError:
+        return None
+    return pc
+
+
 def _fast_rows(text: str, ncol: int) -> np.ndarray | None:
-    """The rows of ``text`` by numpy's C parser, or None when it does not take them all
-    as ``ncol`` finite numbers (then :func:`_parse_rows` decides)."""
+    """The rows of ``text`` by a C parser, or None when it does not take them all as
+    ``ncol`` finite numbers (then :func:`_parse_rows` decides): pyarrow's CSV reader
+    when pyarrow is installed (about 4x faster: its float parsing is correctly rounded,
+    as Python's), else numpy's ``loadtxt``."""
     if not text.strip():
         return np.empty((0, ncol))
+    pc = _pyarrow_csv()
     try:
-        values = np.loadtxt(io.StringIO(text), delimiter=",", dtype=float, ndmin=2)
-    except ValueError:
+        if pc is None:
+            values = np.loadtxt(io.StringIO(text), delimiter=",", dtype=float, ndmin=2)
+        else:
+            import pyarrow as pa
+
+            names = [f"c{k}" for k in range(ncol)]
+            table = pc.read_csv(pa.py_buffer(text.encode()),
+                                read_options=pc.ReadOptions(column_names=names, use_threads=False,
+                                                            block_size=len(text) + 1),
+                                parse_options=pc.ParseOptions(newlines_in_values=False),
+                                convert_options=pc.ConvertOptions(column_types=dict.fromkeys(names, pa.float64())))
+            values = np.empty((table.num_rows, ncol))
+            for k in range(ncol):
+                values[:, k] = table.column(k).to_numpy()
+    except (ValueError, TypeError):  # pyarrow.ArrowInvalid is a ValueError
         return None
     if values.shape[1] != ncol or not np.isfinite(values).all():
         return None

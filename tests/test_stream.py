@@ -140,9 +140,15 @@ def test_energy_integrals_across_chunks_and_jumps(robot):
         assert acc.bands() == stewart_pin.study.pneumatic_bands([one])
 
 
-def test_csv_block_reader_numbers_rows_over_the_whole_file(tmp_path, monkeypatch):
+@pytest.mark.parametrize("parser", ["pyarrow", "numpy"])
+def test_csv_block_reader_numbers_rows_over_the_whole_file(tmp_path, monkeypatch, parser):
     """Errors in a later block name the row and line in the whole file; blank lines,
-    CRLF and a BOM are accepted in any block; a non-UTF-8 byte names its line."""
+    CRLF and a BOM are accepted in any block; a non-UTF-8 byte names its line. With
+    either fast parser (pyarrow's when installed, else numpy's)."""
+    if parser == "pyarrow":
+        pytest.importorskip("pyarrow")
+    else:
+        monkeypatch.setattr("stewart_pin._tables._pyarrow_csv", lambda: None)
     monkeypatch.setattr("stewart_pin._tables.BLOCK_BYTES", 64)  # many blocks
     rows = [f"{i * 0.01},0,0,0,0,0,0" for i in range(60)]
     text = "t,x,y,z,roll,pitch,yaw\r\n" + "\r\n\r\n".join(rows) + "\r\n"
@@ -163,13 +169,19 @@ def test_csv_block_reader_numbers_rows_over_the_whole_file(tmp_path, monkeypatch
         read_trajectory(path)
 
 
-def test_writer_round_trip_and_format(tmp_path):
+def test_writer_round_trip_and_format(tmp_path, monkeypatch):
     rng = np.random.default_rng(0)
     values = rng.normal(size=(500, 4)) * 10.0 ** rng.integers(-12, 12, size=(500, 4))
     path = write_table(tmp_path / "v.csv", ["a", "b", "c", "d"], values)
     lines = path.read_text().splitlines()
     assert lines[0] == "a,b,c,d" and lines[1] == ",".join("%.17g" % v for v in values[0])
     np.testing.assert_array_equal(np.loadtxt(path, delimiter=",", skiprows=1), values)
+    for fast in (True, False):  # the C parsers read back exactly what was written
+        with monkeypatch.context() as m:
+            if not fast:
+                m.setattr("stewart_pin._tables._pyarrow_csv", lambda: None)
+            table = open_table(path, "table")
+            np.testing.assert_array_equal(np.concatenate(list(table.blocks(table.names, "v"))), values)
     pytest.importorskip("pyarrow")
     path = write_table(tmp_path / "v.parquet", ["a", "b", "c", "d"], values)
     table = open_table(path, "table")
