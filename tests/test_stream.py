@@ -83,7 +83,7 @@ CASES = [("positions", "auto", None, 0.0), ("positions", "spline", None, 0.0),
 def test_streaming_equals_one_shot(tmp_path, robot, columns, derive, cutoff, noise, suffix):
     if suffix == ".parquet":
         pytest.importorskip("pyarrow")
-    path = _log(tmp_path, f"log{suffix}", columns, noise=noise)
+    path = _log(tmp_path, f"log{suffix}", columns, noise=noise, n=9000 if derive == "smooth" else 4000)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", DerivedDerivativesWarning)
         whole = read_trajectory(path, derive=derive, cutoff=cutoff)
@@ -91,7 +91,8 @@ def test_streaming_equals_one_shot(tmp_path, robot, columns, derive, cutoff, noi
     n = whole.n_samples
     assert len(chunks) == -(-n // CHUNK) >= 5
     pad = overlap(derive if columns == "positions" else "spline", cutoff, 1 / 200.0)
-    assert columns == "all" or 2 * pad < n  # the windows are shorter than the log
+    block = CHUNK * -(-4 * pad // CHUNK)  # own samples derived on one window
+    assert columns == "all" or block + 2 * (CONTEXT + pad) < n  # two windows or more
     # the own samples partition the log; each chunk carries its context
     starts = [c.own_start for c in chunks]
     assert starts == list(range(0, n, CHUNK))

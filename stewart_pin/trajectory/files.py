@@ -37,10 +37,12 @@ __all__ = ["DerivedDerivativesWarning", "Chunk", "CHUNK_SAMPLES", "CONTEXT", "re
 
 _SPLINE_DEGREE = 5
 _MIN_SPLINE_ROWS = _SPLINE_DEGREE + 1
-CHUNK_SAMPLES = 20_000
-"""Default samples per chunk of a streamed trajectory: ~160 MB in the force computation
-(:data:`~stewart_pin.trajectory.record.SAMPLE_BYTES`), and long enough that the
-per-chunk overhead is small."""
+CHUNK_SAMPLES = 2000
+"""Default samples per chunk of a streamed trajectory: ~16 MB in the force computation
+(:data:`~stewart_pin.trajectory.record.SAMPLE_BYTES`), whose temporaries then stay in
+the processor's cache (measured: the analytic forces run ~3x faster per sample in chunks
+of 1000-2000 than of 20,000, ``benchmarks/bench_io.py``), and long enough that the
+context and the per-chunk overhead stay small (3 %)."""
 CONTEXT = 32
 """Samples of context a chunk carries from each neighbour: the not-a-knot cubic spline
 of the energy integrals forgets a change 32 samples away to 0.27^32 ~ 1e-18."""
@@ -70,14 +72,19 @@ class Chunk:
 def chunks_of(traj: Trajectory, chunk_size: int | None = None) -> Iterator[Chunk]:
     """``traj`` (in memory) as :class:`Chunk` s of ``chunk_size`` own samples (None: one
     chunk), with :data:`CONTEXT` samples of context."""
+    return _split(traj, 0, slice(0, traj.n_samples), chunk_size or traj.n_samples)
+
+
+def _split(traj: Trajectory, start: int, own: slice, size: int) -> Iterator[Chunk]:
+    """Chunks of ``size`` own samples over the samples ``own`` of ``traj``, whose first
+    sample is ``start`` in the whole; their context comes from ``traj``."""
     n = traj.n_samples
-    size = n if chunk_size is None else chunk_size
-    for s in range(0, n, size):
-        e = min(s + size, n)
+    for s in range(own.start, own.stop, size):
+        e = min(s + size, own.stop)
         lo, hi = max(0, s - CONTEXT), min(n, e + CONTEXT)
         part = traj if (lo, hi) == (0, n) else Trajectory(
             traj.times[lo:hi], traj.X[lo:hi], traj.Xdot[lo:hi], traj.Xddot[lo:hi], traj.name, traj.notes)
-        yield Chunk(part, lo, slice(s - lo, e - lo))
+        yield Chunk(part, start + lo, slice(s - lo, e - lo))
 
 
 # ----------------------------------------------------------------------------- reading
@@ -200,17 +207,20 @@ def _chunks(table, path: Path, where: str, chunk_size: int | None, derive: Deriv
             pad = _overlap(derived, derive, cutoff, buf[:, t_col]) if derived else 0
         if pad is None:
             continue
+        # derived on blocks of at least 4 overlaps (else the overlap would dominate the work),
+        # then cut into chunks for the dynamics
+        block = None if size is None else size * max(1, -(-4 * pad // size))
         while own < total:
-            end = total if size is None else min(own + size, total)
+            end = total if block is None else min(own + block, total)
             reach = end + CONTEXT + pad
-            if not eof and (size is None or reach > total):
+            if not eof and (block is None or reach > total):
                 break  # the window must reach farther than what was read
             lo, hi = max(0, own - CONTEXT), min(total, end + CONTEXT)
-            check_samples(hi - lo, where, _ADVICE, available=memory)
+            check_samples(min(hi - lo, (size or hi - lo) + 2 * CONTEXT), where, _ADVICE, available=memory)
             w0, w1 = max(0, lo - pad), min(total, hi + pad)
             traj = _trajectory(path, where, index, buf[w0 - buf_start:w1 - buf_start], groups,
                                derive, cutoff, keep=slice(lo - w0, hi - w0), warn=own == 0)
-            yield Chunk(traj, lo, slice(own - lo, end - lo))
+            yield from _split(traj, lo, slice(own - lo, end - lo), size or end - own)
             own = end
             drop = max(0, own - CONTEXT - pad) - buf_start
             if drop > 0:
