@@ -14,7 +14,7 @@ from .study import CASES, StudyResult
 
 __all__ = ["robot_summary", "format_summary", "format_feasibility", "violation_lines",
            "study_summary_markdown", "format_study", "pneumatic_band_table", "write_study",
-           "write_forces_csv", "forces_table", "reactions_table",
+           "write_forces_csv", "forces_table", "reactions_table", "drive_sizing_table",
            "write_reactions_csv"]
 
 
@@ -234,6 +234,24 @@ def _kn_list(values) -> str:
     return " ".join(f"{v / 1e3:.2f}" for v in values)
 
 
+def drive_sizing_table(stats) -> list[str]:
+    """The drive-sizing table (markdown lines) of trajectory studies ``stats`` (name ->
+    :class:`~stewart_pin.study.TrajectoryStudy`): per trajectory and case the peak and RMS
+    force, peak power (the largest of the six actuators), the motoring and braking energy
+    (summed over them) and the net work residual."""
+    lines = ["| trajectory | case | peak force (kN) | RMS force (kN) | peak power (kW) | "
+             "motoring (kJ) | braking (kJ) | net work residual |",
+             "|---|---|---|---|---|---|---|---|"]
+    for name, t in stats.items():
+        for case in CASES:
+            st = t.case(case)
+            lines.append(f"| {name} | {_CASE_LABELS[case]} | {st.peak_abs_force / 1e3:.2f} | "
+                         f"{max(st.rms) / 1e3:.2f} | {max(st.peak_power) / 1e3:.2f} | "
+                         f"{sum(st.motoring_energy) / 1e3:.3f} | {sum(st.braking_energy) / 1e3:.3f} | "
+                         f"{max(map(abs, st.net_work_residual)):.1e} |")
+    return lines
+
+
 def _drive_sizing_markdown(study: StudyResult) -> list[str]:
     """The drive-sizing tables of the summary: energies, RMS and peaks per trajectory and
     case, the holding forces at home, and the motor figures with a drive."""
@@ -242,17 +260,7 @@ def _drive_sizing_markdown(study: StudyResult) -> list[str]:
              "motoring / braking energy: integrals of the positive / negative part of f ldot, "
              "summed over the six actuators (kJ per cycle); net work residual: the largest "
              "|net work| / energy moved of the six (zero for these closed cycles up to the "
-             "integration error).", "",
-             "| trajectory | case | peak force (kN) | RMS force (kN) | peak power (kW) | "
-             "motoring (kJ) | braking (kJ) | net work residual |",
-             "|---|---|---|---|---|---|---|---|"]
-    for name, t in study.statistics.items():
-        for case in CASES:
-            st = t.case(case)
-            lines.append(f"| {name} | {_CASE_LABELS[case]} | {st.peak_abs_force / 1e3:.2f} | "
-                         f"{max(st.rms) / 1e3:.2f} | {max(st.peak_power) / 1e3:.2f} | "
-                         f"{sum(st.motoring_energy) / 1e3:.3f} | {sum(st.braking_energy) / 1e3:.3f} | "
-                         f"{max(map(abs, st.net_work_residual)):.1e} |")
+             "integration error).", "", *drive_sizing_table(study.statistics)]
     lines += ["", "Holding at rest at home, actuators 1-6:", "",
               "| case | force (kN) | motor torque (N m) | motor current (A) |", "|---|---|---|---|"]
     for case in CASES:

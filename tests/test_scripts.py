@@ -152,3 +152,14 @@ def test_pneumatics_script_runs_and_its_docs_table_is_current(tmp_path, capsys):
     quick = json.loads((tmp_path / "sweep.json").read_text())
     assert [r["volume"] for r in quick["friction"]] == [0.5] and quick["constant"]["cost"] > 0
     assert script.main(["--config", "/nonexistent.toml", "--out", str(tmp_path)]) == 2
+
+
+def test_duty_cycle_drive_table_is_current(tmp_path):
+    """docs/duty-cycle.md holds the drive-sizing table scripts/duty_cycle_drive.py makes
+    from the CLI run on the shipped car log (cue, check, forces --stats with and without
+    the PWCS), and the script draws its figure."""
+    script = _script("duty_cycle_drive")
+    summary = script.drive_summary(tmp_path)
+    text = (ROOT / "docs" / "duty-cycle.md").read_text()
+    assert text.split(script.BEGIN, 1)[1].split(script.END, 1)[0] == script.docs_block(summary)
+    assert script.plot(summary, tmp_path / "drive.png").stat().st_size > 30_000
