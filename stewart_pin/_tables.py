@@ -76,6 +76,9 @@ class TableReader:
     def blocks(self, columns: Sequence[str], where: str) -> Iterator[np.ndarray]:
         raise NotImplementedError
 
+    def close(self) -> None:
+        """Release the file (done by :meth:`blocks` when it ends or is stopped)."""
+
 
 def open_table(path: str | Path, what: str, empty_hint: str = "",
                error: type[StewartPinError] = StewartPinError) -> TableReader:
@@ -161,6 +164,15 @@ class _CsvReader(TableReader):
         return bool(self._text)
 
     def blocks(self, columns: Sequence[str], where: str) -> Iterator[np.ndarray]:
+        try:
+            yield from self._blocks(columns, where)
+        finally:  # also when the reader stops early (an error further on)
+            self.close()
+
+    def close(self) -> None:
+        self._fh.close()
+
+    def _blocks(self, columns: Sequence[str], where: str) -> Iterator[np.ndarray]:
         ncol = len(columns)
         row = 0  # data rows before this block
         while self._fill() or self._text:
@@ -262,6 +274,9 @@ class _ParquetReader(TableReader):
         self.names = list(self._file.schema_arrow.names)
         self.n_rows = int(self._file.metadata.num_rows)
         self.label = label
+
+    def close(self) -> None:
+        self._file.close()
 
     def blocks(self, columns: Sequence[str], where: str) -> Iterator[np.ndarray]:
         import pyarrow as pa

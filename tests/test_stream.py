@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import stewart_pin
+import stewart_pin._tables
 from stewart_pin._tables import open_table, write_table
 from stewart_pin.cli import main
 from stewart_pin.errors import FileError, TrajectoryError
@@ -256,3 +257,27 @@ def test_cli_streams_forces_and_check(tmp_path, capsys):
         code = main(base + extra)
         err = capsys.readouterr().err.strip().splitlines()
         assert code == 2 and len(err) == 1 and msg in err[0], err
+
+
+def test_cli_error_in_a_later_chunk_leaves_no_output(tmp_path, capsys, monkeypatch):
+    """A bad row found after several chunks were written: exit 2 naming it, and no
+    partial forces file (the outputs appear complete or not at all)."""
+    monkeypatch.setattr("stewart_pin._tables.BLOCK_BYTES", 1 << 16)  # ~150 rows per block
+    written = []
+    real = stewart_pin._tables.TableWriter.write
+    monkeypatch.setattr("stewart_pin._tables.TableWriter.write",
+                        lambda self, values: (written.append(len(values)), real(self, values)))
+    path = _log(tmp_path, "log.csv", "all", n=3000)
+    written.clear()
+    lines = path.read_text().splitlines()
+    cells = lines[2501].split(",")
+    cells[3] = "oops"
+    lines[2501] = ",".join(cells)
+    path.write_text("\n".join(lines) + "\n")
+    out = tmp_path / "f.csv"
+    code = main(["forces", "-t", str(path), "--chunk-size", "450", "--out", str(out),
+                 "--reactions", str(tmp_path / "r.csv")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and "row 2501 (line 2502), column" in err[0], err
+    assert sum(written) >= 2 * 1800  # forces and reactions of four chunks were written
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["log.csv"]

@@ -168,14 +168,26 @@ def trajectory_chunks(name_or_path: str, robot_or_workspace, sample_rate: float 
 def _open(path: Path, where: str):
     table = open_table(path, "trajectory", f" (expected a header line {','.join(('t',) + POSITION_COLUMNS)})",
                        TrajectoryError)
-    table.header = _header(table.names, where)
-    table.groups = _column_groups(table.header, where)
+    try:
+        table.header = _header(table.names, where)
+        table.groups = _column_groups(table.header, where)
+    except TrajectoryError:
+        table.close()
+        raise
     return table
 
 
 def _chunks(table, path: Path, where: str, chunk_size: int | None, derive: Derive,
             cutoff: float | None, memory: int | None) -> Iterator[Chunk]:
     """The chunks of an open table (``chunk_size`` None: one chunk of everything)."""
+    try:
+        yield from _chunks_of_table(table, path, where, chunk_size, derive, cutoff, memory)
+    finally:  # the file is released however the reading ends
+        table.close()
+
+
+def _chunks_of_table(table, path: Path, where: str, chunk_size: int | None, derive: Derive,
+                     cutoff: float | None, memory: int | None) -> Iterator[Chunk]:
     header, groups = table.header, table.groups
     derived = _derivation(groups, derive, cutoff, where)
     index = {name: header.index(name) for name in header}
