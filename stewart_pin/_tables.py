@@ -11,7 +11,7 @@ the line and the column. Rows are numbered 1.. after the header, over the whole 
 Accepted as written: UTF-8 with or without a byte-order mark, LF, CRLF or CR line ends,
 spaces around cells, blank lines (ignored). CSV is written with ``%.17g`` (an exact round
 trip), by one C-level format per block of rows (no per-row Python). Parquet is read one
-record batch at a time and written one row group per block.
+record batch at a time and written in row groups of at least 65536 rows.
 
 Writes are atomic (:func:`stewart_pin._io.atomic_path`): a table file appears complete or
 not at all.
@@ -37,7 +37,7 @@ FORMATS = {".csv": "csv", ".parquet": "parquet"}
 """Table file formats by file extension (lower case)."""
 
 BLOCK_BYTES = 1 << 22  # CSV text parsed per block (4 MB: ~10,000 rows of 19 numbers)
-BATCH_ROWS = 65536     # Parquet rows per record batch read
+BATCH_ROWS = 65536     # Parquet rows per record batch read, and at least per row group written
 
 
 def table_format(path: str | Path, what: str) -> str:
@@ -268,7 +268,8 @@ class _ParquetReader(TableReader):
         label = f"{what} {str(path)!r}"
         with reading(path, what):
             try:
-                self._file = pq.ParquetFile(path)
+                # pre-buffering holds the whole file in memory (measured: 800 MB for 3.6M rows)
+                self._file = pq.ParquetFile(path, pre_buffer=False, buffer_size=1 << 20)
             except (OSError, ValueError) as exc:  # pyarrow.ArrowInvalid is a ValueError
                 raise FileError(f"{label}: not a Parquet file ({exc})") from None
         self.names = list(self._file.schema_arrow.names)
@@ -305,12 +306,13 @@ class TableWriter:
 
     ``columns``: the column names; ``rows``: rows written so far. :meth:`write` takes a
     block (n, len(columns)). CSV: a header line, then the rows with ``%.17g`` (exact
-    round trip), one C-level format per block; Parquet: float64 columns, one row group
-    per block.
+    round trip), one C-level format per block; Parquet: float64 columns, in row groups
+    of at least :data:`BATCH_ROWS` rows.
     """
 
     def __init__(self, fh, fmt: str, columns: Sequence[str]):
         self._fh, self.format, self.columns, self.rows = fh, fmt, list(columns), 0
+        self._pending: list[np.ndarray] = []  # Parquet blocks not yet in a row group
         if fmt == "csv":
             fh.write(",".join(self.columns) + "\n")
             self._row_format = ",".join(["%.17g"] * len(self.columns)) + "\n"
@@ -323,11 +325,20 @@ class TableWriter:
             return
         if self.format == "csv":  # the whole block in one format call: no Python loop over rows
             self._fh.write((self._row_format * len(values)) % tuple(values.ravel().tolist()))
-        else:
+        else:  # row groups of >= BATCH_ROWS rows (small ones cost ~1 ms each to write and read)
+            self._pending.append(values.copy())
+            if sum(len(v) for v in self._pending) >= BATCH_ROWS:
+                self.flush()
+        self.rows += len(values)
+
+    def flush(self) -> None:
+        """Write the Parquet blocks held back as one row group."""
+        if self._pending:
             import pyarrow as pa
 
+            values = np.concatenate(self._pending)
+            self._pending = []
             self._fh.write_table(pa.table({c: values[:, k] for k, c in enumerate(self.columns)}))
-        self.rows += len(values)
 
 
 @contextmanager
@@ -347,7 +358,9 @@ def table_writer(path: str | Path, columns: Sequence[str], what: str = "output")
             import pyarrow.parquet as pq
 
             with pq.ParquetWriter(tmp, pa.schema([(c, pa.float64()) for c in columns])) as fh:
-                yield TableWriter(fh, fmt, columns)
+                writer = TableWriter(fh, fmt, columns)
+                yield writer
+                writer.flush()
 
 
 def write_table(path: str | Path, columns: Sequence[str], values: np.ndarray, what: str = "output") -> Path:

@@ -281,3 +281,24 @@ def test_cli_error_in_a_later_chunk_leaves_no_output(tmp_path, capsys, monkeypat
     assert code == 2 and len(err) == 1 and "row 2501 (line 2502), column" in err[0], err
     assert sum(written) >= 2 * 1800  # forces and reactions of four chunks were written
     assert sorted(p.name for p in tmp_path.iterdir()) == ["log.csv"]
+
+
+def test_split_integral_against_scipy():
+    """The split integral over a span (what a chunk integrates) equals scipy's: the
+    total against CubicSpline.integrate, each part against quad of max(spline, 0)."""
+    from scipy.integrate import quad
+    from scipy.interpolate import CubicSpline
+
+    from stewart_pin.trajectory import split_integral
+
+    rng = np.random.default_rng(5)
+    t = np.cumsum(rng.uniform(0.5, 1.5, 120)) * 1e-2
+    y = sines(t, 2, lin=1.0, ang=1.0)[0][:, :3]
+    a, b = t[7] + 0.3 * (t[8] - t[7]), t[100]
+    pos, neg = split_integral(t, y, (), span=(a, b))
+    spline = CubicSpline(t, y, axis=0)
+    np.testing.assert_allclose(pos + neg, spline.integrate(a, b), rtol=1e-12)
+    for c in range(3):
+        want = quad(lambda x: max(float(spline(x)[c]), 0.0), a, b, limit=500, epsabs=1e-13)[0]
+        assert pos[c] == pytest.approx(want, rel=1e-8) and pos[c] >= 0 >= neg[c]
+    assert (np.minimum(pos, -neg) > 0.05 * np.abs(pos + neg)).any()  # some column changes sign

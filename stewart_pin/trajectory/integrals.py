@@ -88,7 +88,6 @@ def split_integral(times: np.ndarray, values: np.ndarray, breaks: tuple[Break, .
     0.27^k), so the sum over the chunks equals the integral of the whole to rounding.
     """
     from scipy.interpolate import CubicSpline
-    from scipy.optimize import brentq
 
     t = np.asarray(times, dtype=float)
     y = np.asarray(values, dtype=float)
@@ -98,6 +97,7 @@ def split_integral(times: np.ndarray, values: np.ndarray, breaks: tuple[Break, .
     limits = [t[0]] + [b.time for b in breaks] + [t[-1]]
     lo, hi = (t[0], t[-1]) if span is None else span
     positive, negative = np.zeros(L), np.zeros(L)
+    columns = np.arange(L)
     for j, (s, e) in enumerate(zip(starts, ends)):
         a, b = max(limits[j], lo), min(limits[j + 1], hi)
         if b <= a:
@@ -107,19 +107,61 @@ def split_integral(times: np.ndarray, values: np.ndarray, breaks: tuple[Break, .
             positive += np.maximum(part, 0.0)
             negative += np.minimum(part, 0.0)
             continue
-        spline = CubicSpline(t[s:e + 1], y[s:e + 1], axis=0)
-        prim = spline.antiderivative()
+        cubic = _Cubics(CubicSpline(t[s:e + 1], y[s:e + 1], axis=0))
         inside = slice(s + int(np.searchsorted(t[s:e + 1], a, "right")),
                        s + int(np.searchsorted(t[s:e + 1], b, "left")))
         pts = np.concatenate([[a], t[inside], [b]])
-        vals = np.vstack([spline(a), y[inside], spline(b)])
+        vals = np.vstack([cubic.value(np.full(L, a), columns), y[inside], cubic.value(np.full(L, b), columns)])
+        k, col = np.nonzero(vals[:-1] * vals[1:] < 0)  # a sign change in (pts[k], pts[k + 1])
+        roots = cubic.roots(pts[k], pts[k + 1], col, vals[k, col])
         for c in range(L):
-            v = vals[:, c]
-            change = np.flatnonzero(v[:-1] * v[1:] < 0)
-            roots = [brentq(lambda x: float(spline(x)[c]), pts[i], pts[i + 1], xtol=1e-14)
-                     for i in change]
-            nodes = np.unique(np.concatenate([[a, b], roots, pts[v == 0.0]]))
-            part = np.diff(prim(nodes)[:, c])
+            nodes = np.unique(np.concatenate([[a, b], roots[col == c], pts[vals[:, c] == 0.0]]))
+            part = np.diff(cubic.primitive(nodes, np.full(len(nodes), c)))
             positive[c] += part[part > 0].sum()
             negative[c] += part[part < 0].sum()
     return positive, negative
+
+
+class _Cubics:
+    """A piecewise cubic (a ``scipy.interpolate.CubicSpline`` of L columns) evaluated
+    column-wise at many points at once: its value, its primitive from the first knot, and
+    the roots in brackets; outside the knots the end pieces are extended (as the spline
+    extrapolates). Faster than the spline's own calls for the few points the split
+    integral needs per column (one numpy pass instead of one call per point)."""
+
+    def __init__(self, spline):
+        self.x, self.c = spline.x, spline.c          # (m,), (4, m - 1, L): c[0] d^3 + ... + c[3]
+        full = self._integral(self.c, np.diff(self.x)[:, None])  # (m - 1, L) over each interval
+        self.before = np.vstack([np.zeros((1, full.shape[1])), np.cumsum(full, axis=0)[:-1]])
+
+    def _piece(self, x):
+        i = np.clip(np.searchsorted(self.x, x, "right") - 1, 0, len(self.x) - 2)
+        return i, x - self.x[i]
+
+    @staticmethod
+    def _integral(c, d):
+        """Integral of the cubics of coefficients ``c`` (4, ...) from 0 to ``d``."""
+        return (((c[0] / 4.0 * d + c[1] / 3.0) * d + c[2] / 2.0) * d + c[3]) * d
+
+    def value(self, x, col):
+        """The cubic at ``x`` (M,), column ``col`` (M,) each."""
+        i, d = self._piece(x)
+        c = self.c[:, i, col]
+        return ((c[0] * d + c[1]) * d + c[2]) * d + c[3]
+
+    def primitive(self, x, col):
+        """Its integral from the first knot to ``x`` (M,), column ``col`` (M,)."""
+        i, d = self._piece(x)
+        return self.before[i, col] + self._integral(self.c[:, i, col], d)
+
+    def roots(self, lo, hi, col, f_lo, steps: int = 50):
+        """The root in each bracket [lo, hi] (M,) of column ``col`` (M,), ``f_lo`` (M,) the
+        nonzero value at ``lo`` and of the other sign at ``hi``: bisection, ``steps``
+        halvings (2^-50 of a sample interval)."""
+        lo, hi, f_lo = (np.array(v, dtype=float) for v in (lo, hi, f_lo))
+        for _ in range(steps):
+            mid = 0.5 * (lo + hi)
+            f = self.value(mid, col)
+            right = np.sign(f) == np.sign(f_lo)          # the root lies in (mid, hi)
+            lo, f_lo, hi = np.where(right, mid, lo), np.where(right, f, f_lo), np.where(right, hi, mid)
+        return 0.5 * (lo + hi)
