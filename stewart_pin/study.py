@@ -59,7 +59,7 @@ from .validation import check_int
 
 __all__ = ["STATS", "DRIVE_STATS", "CASES", "LegStatistics", "DriveStatistics", "Holding",
            "PwcsEffect", "TrajectoryStudy", "RankingRow", "StaticForces", "StaticSummary",
-           "PneumaticBand", "StudyResult", "trajectory_statistics", "drive_statistics", "holding",
+           "PneumaticBand", "StudyResult", "trajectory_statistics", "holding",
            "static_summary", "static_forces", "pwcs_effect", "critical_ranking", "pneumatic_bands",
            "StreamStatistics", "stream_forces",
            "run_study"]

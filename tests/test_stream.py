@@ -185,6 +185,10 @@ def test_writer_round_trip_and_format(tmp_path, monkeypatch):
             table = open_table(path, "table")
             np.testing.assert_array_equal(np.concatenate(list(table.blocks(table.names, "v"))), values)
     pytest.importorskip("pyarrow")
+    tr = standard_trajectory("yaw", stewart_pin.load_params("fum").workspace.limits("yaw"), 200.0)
+    back = read_trajectory(write_trajectory(tr, tmp_path / "yaw.parquet"))
+    for attr in ("times", "X", "Xdot", "Xddot"):
+        np.testing.assert_array_equal(getattr(back, attr), getattr(tr, attr))
     path = write_table(tmp_path / "v.parquet", ["a", "b", "c", "d"], values)
     table = open_table(path, "table")
     assert table.names == ["a", "b", "c", "d"] and table.n_rows == 500
