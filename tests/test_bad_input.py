@@ -27,7 +27,7 @@ else:  # pragma: no cover
 import numpy as np
 import pytest
 import tomli_w
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from stewart_pin.cli import error_line, main
@@ -476,6 +476,8 @@ def test_invalid_mutations_are_refused_with_config_error(data, choice):
         table = table[key]
     if kind == "bad_value":
         value = choice.draw(BAD_VALUES)
+        # a string in a string leaf (the name "0.9") is no bad value
+        assume(not (isinstance(value, str) and isinstance(table[path[-1]], str)))
         if value is None:
             del table[path[-1]]
             value = "deleted"

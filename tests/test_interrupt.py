@@ -138,15 +138,14 @@ def test_sigterm_stops_view_serve_and_its_meshcat_server():
 
 @pytest.mark.parametrize("argv, where, call", [
     (["study", "--sample-rate", "20", "--out", "{t}/study"], "stewart_pin.plots.plot_trajectory_forces", 2),
-    (["forces", "-t", "roll", "--sample-rate", "20", "--out", "{t}/f.csv"], "numpy.savetxt", 1),
+    (["forces", "-t", "roll", "--sample-rate", "20", "--out", "{t}/f.csv"], "stewart_pin._tables.TableWriter.write", 1),
 ])
 def test_ctrl_c_while_writing_leaves_nothing(tmp_path, capsys, monkeypatch, argv, where, call):
     """Ctrl-C during the ``call``-th write (the study: after its first figure was
     written): no file and no folder is left."""
-    import importlib
+    import pkgutil
 
-    module, name = where.rsplit(".", 1)
-    real = getattr(importlib.import_module(module), name)
+    real = pkgutil.resolve_name(where)
     calls = []
 
     def interrupted(*args, **kwargs):

@@ -117,7 +117,7 @@ def overlap(how: Derive, cutoff: float | None = None, step: float | None = None)
     Both derivations are global, but what happens at one sample fades with the distance:
     the interpolating quintic spline's response to a change at one knot decays by the
     root of largest modulus of the degree-5 Euler-Frobenius polynomial, 0.43 per sample
-    (:data:`SPLINE_OVERLAP` = 64 samples: 0.43^64 ~ 1e-23); the low-pass's transient by the
+    (``SPLINE_OVERLAP`` = 64 samples: 0.43^64 ~ 1e-23); the low-pass's transient by the
     modulus ``r`` of its slowest pole per sample, so ``ln(1e-17) / ln(r)`` samples
     (about 16 / cutoff seconds), each pass; the spline then works on the smoothed values.
     """
