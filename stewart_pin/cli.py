@@ -146,7 +146,7 @@ def _add_trajectory_opts(p: argparse.ArgumentParser, required: bool = True, many
     p.add_argument("--sample-rate", type=float, default=_Default(1000.0),
                    help="sample rate of standard trajectories (Hz, default 1000)")
     p.add_argument("--derive", choices=["auto", "spline", "smooth"], default="auto",
-                   help="how a CSV of positions only gets its derivatives: auto (default: the "
+                   help="how a trajectory file of positions only gets its derivatives: auto (default: the "
                         "spline for a clean log, a noisy one is refused naming the --cutoff), "
                         "spline, or smooth (zero-phase low-pass at --cutoff, docs/duty-cycle.md)")
     p.add_argument("--cutoff", type=float, default=None, help="low-pass cutoff of --derive smooth (Hz)")

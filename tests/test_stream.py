@@ -306,3 +306,13 @@ def test_split_integral_against_scipy():
         want = quad(lambda x: max(float(spline(x)[c]), 0.0), a, b, limit=500, epsabs=1e-13)[0]
         assert pos[c] == pytest.approx(want, rel=1e-8) and pos[c] >= 0 >= neg[c]
     assert (np.minimum(pos, -neg) > 0.05 * np.abs(pos + neg)).any()  # some column changes sign
+
+
+def test_cli_noisy_log_is_refused_when_streamed(tmp_path, capsys):
+    """--derive auto on a streamed noisy log: exit 2 naming the --cutoff, no output."""
+    path = _log(tmp_path, "noisy.csv", "positions", n=4000, noise=1e-4)
+    out = tmp_path / "f.csv"
+    code = main(["forces", "-t", str(path), "--chunk-size", "700", "--out", str(out)])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and "use --derive smooth --cutoff" in err[-1], err
+    assert not out.exists()

@@ -9,8 +9,10 @@ need to cross a chunk edge exactly, :func:`stewart_pin.trajectory.integrals.spli
 Derived derivatives (:mod:`stewart_pin.trajectory.derive`) are global: each chunk's are
 derived on a window of the log that reaches :func:`~stewart_pin.trajectory.derive.overlap`
 samples beyond it on each side, far enough that they equal those derived on the whole log
-to rounding (tested to 1e-9 relative on the forces and statistics). Reading the whole file
-(:func:`read_trajectory`) is the same code with one chunk.
+to rounding (tested to 1e-9 relative on the forces and statistics). With ``derive="auto"``
+each window is judged for noise on its own (a noisy stretch anywhere is refused when its
+window is read). Reading the whole file (:func:`read_trajectory`) is the same code with
+one chunk.
 """
 
 from __future__ import annotations
