@@ -27,7 +27,7 @@ else:  # pragma: no cover
 import numpy as np
 import pytest
 import tomli_w
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from stewart_pin.cli import error_line, main
@@ -276,10 +276,10 @@ def _patch(monkeypatch, patch) -> None:
 
         monkeypatch.setattr(Path, "read_bytes", read_bytes)
     elif patch == "enospc":
-        def savetxt(*args, **kwargs):
+        def write(*args, **kwargs):
             raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
 
-        monkeypatch.setattr(np, "savetxt", savetxt)
+        monkeypatch.setattr("stewart_pin._tables.TableWriter.write", write)
     elif patch is not None:
         monkeypatch.setattr("stewart_pin.resources.available_memory", lambda: patch[1])
 
@@ -359,7 +359,7 @@ def test_long_csv_is_refused_before_it_is_parsed(tmp_path, monkeypatch):
     path = tmp_path / "long.csv"
     path.write_text(rows(3000))
     parsed = []
-    monkeypatch.setattr("stewart_pin.trajectory.files._parse_rows", lambda *a: parsed.append(1))
+    monkeypatch.setattr("stewart_pin._tables._CsvReader.blocks", lambda *a: parsed.append(1))
     with pytest.raises(TrajectoryError, match=r"3000 samples x 8 kB per sample .* needs ~24 MB; this "
                                               r"machine has 20 MB available"):
         read_trajectory(path, memory=20_000_000)
@@ -476,6 +476,8 @@ def test_invalid_mutations_are_refused_with_config_error(data, choice):
         table = table[key]
     if kind == "bad_value":
         value = choice.draw(BAD_VALUES)
+        # a string in a string leaf (the name "0.9") is no bad value
+        assume(not (isinstance(value, str) and isinstance(table[path[-1]], str)))
         if value is None:
             del table[path[-1]]
             value = "deleted"
