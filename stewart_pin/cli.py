@@ -340,9 +340,16 @@ def _cmd_optimize(args) -> int:
               file=sys.stderr)
         return _interrupt_code(exc)
     t = res.terms
+    if res.front is not None:
+        print(f"front: {len(res.front.F)} feasible designs of {', '.join(res.objective_names)}; "
+              f"chosen by {res.front.pick} (front.png, parallel.png)")
     print(f"best: {design_text(res.best)}; cost {res.cost:.5f} "
           f"(Fmax/F_N {t.fmax_ratio:.4f}, Fave/Fbar_N {t.fave_ratio:.4f}, critical leg "
           f"{t.critical_leg}, {t.worst_trajectory})")
+    print("objectives: " + ", ".join(f"{k} {v:.6g}" for k, v in res.objectives.items()))
+    trajs = " ".join(shlex.quote(n) for n in res.optimization_trajectories)
+    print(f"reproduce: stewart-pin cost --config {shlex.quote(str(Path(out) / 'optimized.toml'))} -t {trajs} "
+          f"--sample-rate {res.settings['sample_rate']:g}")
     print(f"active constraints: {', '.join(res.active_constraints) or 'none'}; variables at a bound: "
           f"{', '.join(res.active_bounds) or 'none'}")
     print(f"wrote {', '.join(p.name for p in paths)} to {out}")
@@ -353,6 +360,15 @@ def _optimize(args, out):
     from .design import optimize
     from .model import load
 
+    from .design import PARETO_OBJECTIVES
+    from .design.objectives import check_objectives, check_pick
+    from .errors import OptimizationError
+
+    if args.pareto and args.objective:
+        raise OptimizationError("--pareto: is --objective fmax_ratio --objective fave_ratio; give one or the other")
+    names = check_objectives(PARETO_OBJECTIVES if args.pareto else args.objective or ["cost"], "--objective")
+    if args.pick is not None:
+        check_pick(args.pick, names, "--pick")
     bounds = _design_option(args.bounds, "--bounds", 2, sep=":")
     choices = _design_option(args.choices, "--choices", None)
     robot = load(args.config)
@@ -362,12 +378,13 @@ def _optimize(args, out):
                     w1=args.w1, w2=args.w2, sample_rate=args.sample_rate,
                     workers=args.workers if args.workers is not None else (os.cpu_count() or 1),
                     executor=args.executor, scheduler=args.scheduler, checkpoint_dir=out,
-                    pareto=args.pareto, progress=True, max_hours=args.max_hours, callback=_raise_if_stopped)
+                    pareto=args.pareto, objectives=args.objective, pick=args.pick, progress=True,
+                    max_hours=args.max_hours, callback=_raise_if_stopped)
 
 
 # option of optimize -> the run setting it must match on --resume (design.RunRecord.check)
 _RESUME_SETTINGS = {"seed": "seed", "pop": "pop_size", "interpretation": "interpretation", "w1": "w1",
-                    "w2": "w2", "pareto": "pareto", "sample_rate": "sample_rate"}
+                    "w2": "w2", "sample_rate": "sample_rate"}
 
 
 def _resume(args):
@@ -388,6 +405,10 @@ def _resume(args):
     expect.update({f"choices.{k}": v for k, v in _design_option(args.choices, "--choices", None).items()})
     if "trajectory" in given:
         expect["trajectories"] = trajectory_sources(args.trajectory)
+    if "objective" in given or "pareto" in given:
+        from .design import PARETO_OBJECTIVES
+
+        expect["objectives"] = list(PARETO_OBJECTIVES if args.pareto else args.objective)
     if "config" in given:
         expect["robot"] = params_to_dict(load_params(args.config))
     rec.check(expect)
@@ -568,9 +589,9 @@ def build_parser() -> argparse.ArgumentParser:
                      help="start a live meshcat server, print its URL and wait (Ctrl-C stops)")
     p.set_defaults(func=_cmd_view)
 
-    p = sub.add_parser("cost", help="cost of a PWCS design (Eq. 26-28) and its constraints, as JSON")
+    p = sub.add_parser("cost", help="cost (Eq. 26-28), every objective and the constraints of a design, as JSON")
     _add_config(p)
-    _add_trajectory_opts(p, many=True)
+    _add_trajectory_opts(p, required=False, many=True)  # default: as optimize would (docs/optimization.md)
     _add_method(p)
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="a value of the design: a dotted description key, e.g. pwcs.gas.pressure=6e5 "
@@ -581,8 +602,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_interpretation(p)
     p.set_defaults(func=_cmd_cost)
 
-    p = sub.add_parser("optimize", help="GA design of the PWCS (default Rb, Rp, Fp; Eq. 26-29) under the "
-                                        "feasibility limits")
+    p = sub.add_parser("optimize", help="GA / NSGA-II design of the PWCS (default Rb, Rp, Fp; Eq. 26-29) or "
+                                        "of the whole machine (any numeric key) under the feasibility limits")
     _add_config(p)
     _add_trajectory_opts(p, required=False, many=True)
     p.add_argument("--seed", type=int, default=_Default(0), help="random seed (default 0)")
@@ -598,7 +619,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="dask scheduler address (default: a LocalCluster of --workers processes)")
     _add_interpretation(p)
     p.add_argument("--bounds", action="append", default=None, metavar="KEY=LO:HI",
-                   help="a continuous design variable (dotted description key) and its box, e.g. "
+                   help="a continuous design variable (a numeric dotted description key: pwcs.*, or "
+                        "geometry.zh, geometry.rb, ... for whole-machine co-design) and its box, e.g. "
                         "pwcs.rb=1.2:1.7; repeatable. With --bounds or --choices the variables are exactly "
                         "those given; without, the defaults (docs/optimization.md)")
     p.add_argument("--choices", action="append", default=None, metavar="KEY=V1,V2,...",
@@ -606,8 +628,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--resume", default=None, metavar="DIR",
                    help="continue the run checkpointed in DIR with its own settings (options given "
                         "must match them; --generations may extend it)")
+    p.add_argument("--objective", action="append", default=None, metavar="NAME",
+                   help="an objective: cost (Eq. 26, the default), peak (N), rms (N), energy (J, motoring "
+                        "energy per cycle), margin (maximized), fmax_ratio, fave_ratio; repeat for two or "
+                        "three (NSGA-II: the front in result.json, front.png, parallel.png)")
+    p.add_argument("--pick", default=None, metavar="knee|min:OBJECTIVE",
+                   help="the design of the front written to optimized.toml: knee (default; nearest the "
+                        "ideal point in objectives scaled to [0, 1] over the front) or min:OBJECTIVE "
+                        "(the best of one); needs two or three objectives")
     p.add_argument("--pareto", action="store_true", default=_Default(False),
-                   help="also run NSGA-II on (Fmax/F_N, Fave/Fbar_N): pareto.json, pareto.png")
+                   help="the Pareto study: an alias of --objective fmax_ratio --objective fave_ratio")
     p.add_argument("--max-hours", type=float, default=_Default(24.0),
                    help="refuse a run whose estimated time exceeds this (default 24); one whose "
                         "estimated memory exceeds what the machine has is always refused")

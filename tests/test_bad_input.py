@@ -90,7 +90,7 @@ def checkpoint(settings: dict, truncate: int = 0) -> bytes:
     return blob[:len(blob) - truncate]
 
 
-RUN_SETTINGS = {"seed": 3, "pop_size": 4, "pareto": False}
+RUN_SETTINGS = {"seed": 3, "pop_size": 4, "objectives": ["cost"]}
 OPT = ["optimize", "--sample-rate", "20", "--out", "{t}/out"]
 FORCES = ["forces", "--sample-rate", "20", "--out", "{t}/out.csv"]
 INFO = ["info", "--config", "{t}/robot.toml"]

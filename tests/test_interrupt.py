@@ -205,7 +205,8 @@ def small_run(tmp_path_factory):
     (["--bounds", "pwcs.force=9000:15000"], "resume: bounds.pwcs.force: [9000.0, 15000.0] given, but the run has"),
     (["--interpretation", "critical_leg"], "resume: interpretation: 'critical_leg' given, but the run has 'max_over_legs'"),
     (["--w2", "0.1"], "resume: w2: 0.1 given, but the run has 0.5"),
-    (["--pareto"], "resume: pareto: True given, but the run has False"),
+    (["--pareto"], "resume: objectives: ['fmax_ratio', 'fave_ratio'] given, but the run has ['cost']"),
+    (["--objective", "peak"], "resume: objectives: ['peak'] given, but the run has ['cost']"),
     (["--config", "{ref}"], "resume: robot: the description given is not the run's"),
 ])
 def test_resume_conflict_names_the_setting(small_run, capsys, extra, text):

@@ -166,7 +166,7 @@ def test_default_trajectory_is_the_critical_one(robot, trajs):
     assert ranking[0]["trajectory"] == max(peaks, key=peaks.get)
 
 
-RESULT_KEYS = ["robot", "best", "cost", "terms", "variables", "constraints", "active_constraints", "active_bounds",
+RESULT_KEYS = ["robot", "best", "cost", "objective_names", "objectives", "terms", "variables", "constraints", "active_constraints", "active_bounds",
                "part_list",
                "optimization_trajectories", "critical_ranking", "history", "settings", "versions", "timing"]
 TERMS_KEYS = ["cost", "fmax", "fave", "fmax_ratio", "fave_ratio", "critical_leg", "worst_trajectory", "F_N",
@@ -259,7 +259,13 @@ def test_corrupt_or_foreign_checkpoint_is_refused(coarse_run, tmp_path, capsys):
     (["--bounds", "pwcs.gas.pressure=2e5:6e5"], "pwcs.gas: only with model = \"gas_spring\""),
     (["--bounds", "pwcs.rb=1.2:1.7", "--choices", "pwcs.rb=1.3,1.4"], "pwcs.rb: given twice"),
     (["--choices", "pwcs.rp=1.3,1.2"], "choices.pwcs.rp: must be increasing"),
-    (["--bounds", "geometry.zh=2.2:2.3"], "geometry.zh: the optimizer designs the PWCS keys"),
+    (["--bounds", "geometry.ujoint_axis=0:1"], "bounds.geometry.ujoint_axis: not a numeric key of the description"),
+    (["--bounds", "pwcs.enabled=0:1"], "bounds.pwcs.enabled: not a numeric key"),
+    (["--objective", "foo"], "--objective: unknown objective 'foo'; allowed: cost, peak, rms, energy, margin"),
+    (["--objective", "peak", "--objective", "rms", "--pick", "min:foo"],
+     "--pick: must be knee or min:OBJECTIVE with OBJECTIVE one of peak, rms, got 'min:foo'"),
+    (["--pick", "knee"], "--pick: chooses a point of a front; give two or three objectives"),
+    (["--pareto", "--objective", "peak"], "--pareto: is --objective fmax_ratio --objective fave_ratio"),
     (["--pop", "1"], "population: must be an integer >= 2"),
     (["-t", "nowhere"], "'nowhere' is neither a standard trajectory"),
     (["--resume", "NOCKPT"], "resume: no checkpoint in"),
@@ -293,24 +299,25 @@ def test_local_process_pool_equals_in_process(robot, coarse_run):
 
 
 # ------------------------------------------------------------ Pareto and cost CLI
-def test_pareto_writes_front_with_weighted_sum_optimum(tmp_path, capsys):
-    argv = _argv(tmp_path, "--pareto", "--generations", "6")
+def test_pareto_is_the_front_of_the_two_ratios(tmp_path, capsys):
+    """--pareto: NSGA-II on (Fmax/F_N, Fave/Fbar_N); the front in result.json is mutually
+    non-dominated and feasible, the chosen point (min:cost) has the smallest cost."""
+    argv = _argv(tmp_path, "--pareto", "--generations", "6", "--pick", "min:fmax_ratio")
     assert main(argv) == 0
-    front = json.loads((tmp_path / "pareto.json").read_text())
-    F = np.array(front["F"])
-    assert F.shape[1] == 2 and len(F) >= 2
-    ws = 0.5 * F[:, 0] + 0.5 * F[:, 1]
-    assert front["weighted_sum_best_index"] == int(np.argmin(ws))
-    # a front: no point dominates another
+    doc = json.loads((tmp_path / "result.json").read_text())
+    front = doc["front"]
+    assert front["objectives"] == ["fmax_ratio", "fave_ratio"] and front["pick"] == "min:fmax_ratio"
+    F = np.array([[p["objectives"][n] for n in front["objectives"]] for p in front["points"]])
+    assert F.shape[1] == 2 and len(F) >= 2 and all(p["feasible"] for p in front["points"])
     for i in range(len(F)):
         assert not np.any(np.all(F <= F[i], axis=1) & np.any(F < F[i], axis=1))
-    assert (tmp_path / "pareto.png").stat().st_size > 1000
-    assert "ga_optimum" in front
-    assert list(front) == ["objectives", "X", "F", "weighted_sum", "weighted_sum_best_index",
-                           "weighted_sum_best", "history", "elapsed_s", "ga_optimum"]
-    doc = json.loads((tmp_path / "result.json").read_text())
-    assert list(doc) == RESULT_KEYS[:-1] + ["trajectories", "timing", "pareto_summary"]
-    assert doc["pareto_summary"]["weighted_sum_best"] == front["weighted_sum_best"]
+    assert front["picked"] == int(np.argmin(F[:, 0]))
+    picked = front["points"][front["picked"]]
+    assert doc["best"] == picked["design"]
+    for name, value in picked["objectives"].items():
+        assert doc["objectives"][name] == pytest.approx(value, rel=1e-9)
+    assert (tmp_path / "front.png").stat().st_size > 1000 and (tmp_path / "parallel.png").stat().st_size > 1000
+    assert list(doc) == RESULT_KEYS[:-1] + ["trajectories", "timing", "front"]
 
 
 def test_cost_cli_prints_json(capsys):
@@ -320,7 +327,7 @@ def test_cost_cli_prints_json(capsys):
     assert doc["interpretation"] == "max_over_legs"
     assert [p["trajectory"] for p in doc["per_trajectory"]] == ["roll", "pitch"]
     assert doc["cost"] == max(p["cost"] for p in doc["per_trajectory"])
-    assert list(doc) == TERMS_KEYS + ["design", "theta_deg", "method", "feasible", "constraints"]
+    assert list(doc) == TERMS_KEYS + ["design", "theta_deg", "method", "objectives", "feasible", "constraints"]
     assert doc["design"] == {"pwcs.rb": 1.45, "pwcs.rp": 0.9, "pwcs.force": 12500.0} and doc["theta_deg"] == 0.0
     assert doc["feasible"] is True and [c["name"] for c in doc["constraints"]][:3] == ["stroke", "ujoint_angle",
                                                                                         "spherical_angle"]

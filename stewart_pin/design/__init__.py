@@ -7,7 +7,10 @@ Modules, one job each:
   choices.
 - :mod:`~stewart_pin.design.cost`: the cost of a design (Eq. 26-28), the critical
   trajectory and the force figures of a design.
-- :mod:`~stewart_pin.design.evaluator`: fast electric forces of many candidates.
+- :mod:`~stewart_pin.design.evaluator`: fast electric forces of many PWCS candidates.
+- :mod:`~stewart_pin.design.machine`: whole-machine candidates (geometry + PWCS co-design).
+- :mod:`~stewart_pin.design.objectives`: the objectives by name (cost, peak, rms, energy,
+  margin, the two ratios), the knee of a front.
 - :mod:`~stewart_pin.design.constraints`: the feasibility limits as constraints of many
   candidates.
 - :mod:`~stewart_pin.design.parts`: the part list of a design.
@@ -43,10 +46,13 @@ _HOME = {  # public name -> the module defining it
     "enforced_constraints": "constraints",
     "part_list": "parts",
     "Executor": "executors", "CandidateEvaluator": "executors", "build_evaluator": "executors",
-    "optimize": "ga", "OptimizationResult": "ga", "ParetoFront": "ga", "resume_optimize": "ga",
+    "optimize": "ga", "OptimizationResult": "ga", "Front": "ga", "resume_optimize": "ga",
+    "PARETO_OBJECTIVES": "ga",
+    "MachineEvaluator": "machine", "MachineConstraints": "constraints", "constraint_g": "cost",
+    "OBJECTIVES": "objectives", "objective_values": "objectives", "knee": "objectives",
     "trajectory_sources": "ga",
     "RunRecord": "checkpoint", "read_run": "checkpoint", "RunEstimate": "budget", "estimate_run": "budget",
-    "plot_convergence": "report", "plot_pareto": "report", "write_result": "report",
+    "plot_convergence": "report", "plot_front": "report", "plot_parallel": "report", "write_result": "report",
     "LayoutStudy": "layout", "layout_study": "layout", "layout_changes": "layout", "plot_layout": "layout",
     "write_layout": "layout", "EXACT_TOLERANCE": "layout", "PRACTICAL_TOLERANCE": "layout",
     "CostLandscape": "landscape", "best_force": "landscape", "cost_landscape": "landscape",

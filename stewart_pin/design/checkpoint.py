@@ -8,7 +8,7 @@ the dill-pickled pymoo algorithm (it carries its own random generator,
 ``algorithm.random_state`` in pymoo 0.6.2, so a resumed run reaches the same result as an
 uninterrupted one with the same seed) and the history so far. The settings are those
 that determine the result (robot, trajectories, checked poses, seed, population, design variables,
-interpretation, weights, batch size); the number of generations is not among them, so a
+objectives, interpretation, weights, batch size, whether candidates are whole machines); the number of generations is not among them, so a
 run can be resumed to more generations. ``run`` holds what else a resume needs to repeat
 the run from the folder alone (:func:`read_run`): the number of generations, the sample
 rate, the trajectories' sources (standard names or absolute CSV paths), the executor.
@@ -34,7 +34,7 @@ __all__ = ["CHECKPOINT_MAGIC", "CHECKPOINT_FORMAT", "STAGES", "checkpoint_path",
 CHECKPOINT_FORMAT = 2  # 2: the header holds ``run`` (resume from the folder alone)
 _MAGIC_PREFIX = b"STEWART-PIN-CHECKPOINT "
 CHECKPOINT_MAGIC = _MAGIC_PREFIX + f"{CHECKPOINT_FORMAT}\n".encode()
-STAGES = ("ga", "pareto")
+STAGES = ("ga",)
 
 
 def settings_hash(settings: Mapping[str, Any]) -> str:
@@ -133,7 +133,7 @@ class RunRecord:
 
     @property
     def stages(self) -> tuple[str, ...]:
-        return STAGES if self.settings.get("pareto") else STAGES[:1]
+        return STAGES
 
     _RUN_KEYS: ClassVar[tuple[str, ...]] = ("sample_rate", "trajectories")  # in ``run``, not hashed
 
@@ -181,7 +181,4 @@ def read_run(folder: str | Path) -> RunRecord:
         raise OptimizationError(f"resume: no checkpoint in {folder} (expected {path.name})")
     header, _ = _read(path)
     done = {"ga": int(header["generation"])}
-    pareto = checkpoint_path(folder, "pareto")
-    if pareto.is_file():
-        done["pareto"] = int(_read(pareto)[0]["generation"])
     return RunRecord(folder, header["settings"], header["run"], done)

@@ -49,6 +49,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields, replace
+from types import SimpleNamespace
 from typing import Sequence
 
 import numpy as np
@@ -56,7 +57,7 @@ import numpy as np
 from ..errors import OptimizationError
 from ..feasibility import (CONSTRAINTS, Bound, Poses, angle_between, check, feasibility_model, home_poses,
                            interval_distance, pose_values, pressure_values)
-from ..geometry import leg_shapes, mechanism
+from ..geometry import Mechanism, home_leg_vectors, leg_shapes, mechanism
 from ..kinematics import leg_vectors, rotation_matrices
 from ..params import SHAPE_KEYS, RobotParams
 from ..pneumatics import GasLaw
@@ -64,6 +65,7 @@ from ..trajectory import Trajectory, standard_trajectories
 from .evaluator import Candidates
 
 __all__ = ["BLOCK_DURATION", "SCALES", "ACTIVE_FRACTION", "DESIGN_CONSTRAINTS", "ConstraintEvaluator",
+           "MachineConstraints", "MachineBatch", "CHECK_SAMPLE_RATE",
            "enforced_constraints", "constraint_report", "checked_pose_sets", "is_active"]
 
 BLOCK_DURATION = 1.024
@@ -119,13 +121,22 @@ def constraint_report(params: RobotParams, pose_sets: Sequence[Poses]) -> list[d
     return rows
 
 
-def checked_pose_sets(params: RobotParams, trajectories: Sequence[Trajectory], sample_rate: float) -> list:
+CHECK_SAMPLE_RATE = 1000.0
+"""Hz: the sample rate of the standard trajectories ``stewart-pin check`` checks by
+default, so the optimizer's constraints hold on those very poses whatever rate the
+forces are computed at."""
+
+
+def checked_pose_sets(params: RobotParams, trajectories: Sequence[Trajectory],
+                      sample_rate: float = CHECK_SAMPLE_RATE) -> list:
     """The poses the optimizer's constraints hold on: home, the six standard trajectories
-    at ``sample_rate`` (what ``stewart-pin check`` checks by default) and any of
-    ``trajectories`` that is not one of them (by content)."""
+    at :data:`CHECK_SAMPLE_RATE` (what ``stewart-pin check`` checks by default; and at
+    ``sample_rate`` too when it differs, the poses the forces are computed at) and any
+    of ``trajectories`` that is not one of them (by content)."""
     from .checkpoint import trajectory_digest
 
-    standard = list(standard_trajectories(params.workspace, sample_rate).values())
+    rates = [CHECK_SAMPLE_RATE] + ([float(sample_rate)] if float(sample_rate) != CHECK_SAMPLE_RATE else [])
+    standard = [t for rate in rates for t in standard_trajectories(params.workspace, rate).values()]
     known = {trajectory_digest(t) for t in standard}
     return [home_poses(), *standard, *(t for t in trajectories if trajectory_digest(t) not in known)]
 
@@ -170,11 +181,14 @@ def _split(start: np.ndarray, stop: np.ndarray, size: np.ndarray):
 
 
 class _Motion:
-    """Per-sample platform and electric-leg data the levels are built from."""
+    """Per-sample platform data the levels are built from: ``P`` (N, 3), ``R`` (N, 3, 3)
+    and, when the electric legs are fixed (the PWCS design), their base joints ``e_u``
+    (6, 3), lengths ``e_l`` (N, 6), directions ``e_n`` (N, 6, 3) and body shapes
+    ``e_shapes`` (6, 4); without them every leg is a candidate's (whole-machine design)."""
 
-    def __init__(self, P, R, e_u, e_l, e_n, e_shapes):
+    def __init__(self, P, R, e_u=None, e_l=None, e_n=None, e_shapes=None):
         self.P, self.R, self.e_u, self.e_l, self.e_n, self.e_shapes = P, R, e_u, e_l, e_n, e_shapes
-        self.e_s = e_u[None] + e_l[..., None] * e_n                    # spherical joints (N, 6, 3)
+        self.e_s = None if e_u is None else e_u[None] + e_l[..., None] * e_n   # spherical joints (N, 6, 3)
 
     def level(self, start: np.ndarray, stop: np.ndarray) -> _Level:
         rep = (start + stop - 1) // 2
@@ -191,6 +205,8 @@ class _Motion:
                                            rhs[rotating][..., None])[..., 0]
         dP = np.maximum.reduceat(np.linalg.norm(dPk + np.einsum("nij,nj->ni", dRk, centre[owner]), axis=1), start)
         dR = np.maximum.reduceat(np.linalg.norm(dRk, ord=2, axis=(1, 2)), start)
+        if self.e_u is None:
+            return _Level(start, stop, rep, centre, dP, dR, np.zeros((len(start), 0, 2)))
         dn = self.e_n - self.e_n[r]
         dsv = self.e_s - self.e_s[r]
         rod_end = np.linalg.norm(dsv - self.e_shapes[:, 3, None] * dn, axis=-1)
@@ -283,57 +299,30 @@ def _law_view(law: GasLaw, index: np.ndarray) -> GasLaw:
     return GasLaw(**{f.name: getattr(law, f.name)[index] for f in fields(law)})
 
 
-class ConstraintEvaluator:
-    """The constraint values of many PWCS candidates over fixed pose sets (see the module
-    docstring). ``params``: the description (its PWCS gives the pneumatic legs' bodies,
-    layout angles and model); ``pose_sets``: ``name``, ``X`` (N, 6), ``times`` each.
+class _BlockBounds:
+    """The hierarchy of blocks and the bounds over them (module docstring), shared by the
+    PWCS design (:class:`ConstraintEvaluator`) and the whole-machine design
+    (:class:`MachineConstraints`). A candidate batch ``cand`` gives ``n`` candidates of
+    ``per`` designed legs each (flat leg ``per m + slot``): ``legs`` (``base_joints`` in
+    the frame of ``motion.P``, ``platform_joints``, ``min_length``, ``max_length``),
+    ``home_directions``, ``shapes`` (:func:`~stewart_pin.geometry.body_shapes` columns),
+    ``law`` (the gas legs, :meth:`gas_index`) and :meth:`tank_volumes`."""
 
-    ``names``, ``limits``, ``units``, ``lower`` describe the enforced
-    constraints in order; :meth:`G` gives ``(M, C)``. Raises OptimizationError when a
-    constraint that no PWCS changes is violated (nothing the optimizer could fix)."""
+    names: tuple[str, ...]
+    levels: list[_Level]
+    motion: _Motion
 
-    def __init__(self, params: RobotParams, pose_sets: Sequence[Poses], block_duration: float = BLOCK_DURATION):
+    def _setup(self, params: RobotParams) -> None:
         fm = feasibility_model(params, pwcs=True)
-        self.params, self.fm = params, fm
         self.names = enforced_constraints(params)
         self.limits = np.array([fm.limit(c) if c in CONSTRAINTS else 0.0 for c in self.names])
         self.units = tuple(CONSTRAINTS[c].unit if c in CONSTRAINTS else DESIGN_CONSTRAINTS[c][0] for c in self.names)
         self.lower = np.array([(CONSTRAINTS[c].bound if c in CONSTRAINTS else DESIGN_CONSTRAINTS[c][1])
                                is Bound.LOWER for c in self.names])
-        X = np.concatenate([np.asarray(ps.X, dtype=float).reshape(-1, 6) for ps in pose_sets])
-        self.n_poses = len(X)
-        # the electric legs alone: once
-        ve = pose_values(feasibility_model(params, pwcs=False), X)
-        self.electric = {"stroke": float(ve.stroke_margin.min()), "clearance_ee": float(ve.clearance.min()),
-                         "condition_number": float(ve.condition_number.max()),
-                         "ujoint_angle": float(ve.ujoint_angle.max()),
-                         "spherical_angle": float(ve.spherical_angle.max())}
-        for c in set(self.names) & set(_ELECTRIC):
-            k = self.names.index(c)
-            if self._margin(k, self.electric[c]) < -1e-9 * max(1.0, abs(self.limits[k])):
-                raise OptimizationError(f"{c}: the electric legs alone violate {CONSTRAINTS[c].key} "
-                                        f"(worst {self.electric[c]:.6g} {self.units[k]}, limit {self.limits[k]:.6g}) "
-                                        "on the checked poses; no PWCS design can be feasible")
-        P = X[:, :3] + np.array([0.0, 0.0, params.geometry.zh])
-        _, le, ne = leg_vectors(fm.electric, X)                     # (N, 6), (N, 6, 3)
-        shapes = leg_shapes(params, False)
-        e_shapes = np.column_stack([getattr(shapes, k) for k in SHAPE_KEYS])  # (6, 4)
-        self.motion = _Motion(P, rotation_matrices(X[:, 3:]), fm.electric.base_joints, le, ne, e_shapes)
-        self.levels = _levels(pose_sets, self.motion, block_duration)
-        self.pairs = np.array([(i, j) for i in range(6) for j in range(6, 9)] + [(6, 7), (6, 8), (7, 8)])
+        self.scales = np.array([SCALES[u] for u in self.units])
 
-    # ----------------------------------------------------------------------- helpers
     def _margin(self, k: int, value):
         return value - self.limits[k] if self.lower[k] else self.limits[k] - value
-
-    def limits_of(self, cand: Candidates) -> np.ndarray:
-        """(M, C) the limits per candidate: the description's, except the gas pressure
-        limits when ``pwcs.gas.max_pressure`` / ``min_pressure`` are design variables."""
-        lim = np.tile(self.limits, (cand.n, 1))
-        for k, name in enumerate(self.names):
-            if name.startswith("gas_pressure"):
-                lim[:, k] = cand.values[CONSTRAINTS[name].key]
-        return lim
 
     def _crosses(self, k: int, bound: np.ndarray, m: np.ndarray) -> np.ndarray:
         """Where ``bound`` of items of candidates ``m`` could cross constraint ``k``'s limit."""
@@ -341,10 +330,10 @@ class ConstraintEvaluator:
         tol = 1e-9 * np.maximum(1.0, np.abs(limit))
         return bound < limit + tol if self.lower[k] else bound > limit - tol
 
-    def _pneumatic(self, cand: Candidates, lv: _Level, b, leg):
-        """Pneumatic legs ``leg`` (flat index ``3 m + j``) at the representatives of blocks
-        ``b`` (broadcast together): length, direction, platform-frame direction ``R^T n``
-        and the bounds ``ds``, ``dn``, ``dR`` of the module docstring."""
+    def _legs_at(self, cand, lv: _Level, b, leg):
+        """Designed legs ``leg`` (flat index) at the representatives of blocks ``b``
+        (broadcast together): length, direction, platform-frame direction ``R^T n`` and
+        the bounds ``ds``, ``dn``, ``dR`` of the module docstring."""
         m = self.motion
         k = lv.rep[b]
         R = m.R[k]
@@ -355,49 +344,53 @@ class ConstraintEvaluator:
         dn = np.minimum(np.pi, ds / np.maximum(length - ds, 1e-12))
         return length, n, np.matmul(n[..., None, :], R)[..., 0, :], ds, dn, lv.dR[b]
 
-    def _leg_bound(self, cand: Candidates, name: str, leg, length, n, nt, ds, dn, dR) -> np.ndarray:
+    def _leg_bound(self, cand, name: str, leg, length, n, nt, ds, dn, dR) -> np.ndarray:
         """The bound over a block of per-leg constraint ``name`` from its representative
         (the value itself where ``ds = dn = dR = 0``)."""
-        if name == "pneumatic_stroke":
+        if name in ("stroke", "pneumatic_stroke"):
             return np.minimum(length - cand.legs.min_length[leg], cand.legs.max_length[leg] - length) - ds
         if name in ("ujoint_angle", "spherical_angle"):
             home = _comp(cand.home_directions[leg])
             if name == "ujoint_angle":
                 return angle_between(home, _comp(n)) + dn
             return angle_between(home, _comp(nt)) + dn + _growth(dR)
-        law = _law_view(cand.law, leg)
+        law = _law_view(cand.law, cand.gas_index(leg))
         return pressure_values(law, length - ds if name == "gas_pressure_max" else length + ds)
 
-    def _pair_legs(self, cand: Candidates, pp: bool, lv: _Level, b, m, q):
-        """Both legs of pairs ``q`` (of the kind ``pp``: pneumatic-pneumatic, else
-        electric-pneumatic) of candidates ``m`` at the representatives of blocks ``b``:
-        two tuples (u, n, l, shape, moves (..., 2))."""
-        I, J = self._pair_index(pp)
+    def _per_leg(self, cand, k: int, slots: np.ndarray) -> np.ndarray:
+        """(M,) worst bound of per-leg constraint ``k`` over the designed legs ``slots``."""
+        name, top, M = self.names[k], self.levels[0], cand.n
+        Nb = len(top.rep)
+        b0, m0, j0 = (g.ravel() for g in np.meshgrid(np.arange(Nb), np.arange(M), slots, indexing="ij"))
+        leg0 = cand.per * m0 + j0
+        fn = lambda lv, b, m, leg: self._leg_bound(cand, name, leg, *self._legs_at(cand, lv, b, leg))  # noqa: E731
+        bound = self._refine(k, 0, b0, fn(top, b0, m0, leg0), fn, m0, leg0)
+        reduce = np.min if self.lower[k] else np.max
+        return reduce(bound.reshape(Nb, M, len(slots)), axis=(0, 2))
+
+    def _pair_legs(self, cand, spec, lv: _Level, b, m, q):
+        """Both legs of pairs ``q`` of the pair list ``spec`` = (first slots, second slots,
+        whether the first legs are the fixed electric legs) of candidates ``m`` at the
+        representatives of blocks ``b``: two tuples (u, n, l, shape, moves (..., 2))."""
+        I, J, fixed = spec
         out = []
-        for legs, pneumatic in ((I, pp), (J, True)):
-            if pneumatic:
-                leg = 3 * m + legs[q]
-                length, n, _, ds, dn, _ = self._pneumatic(cand, lv, b, leg)
-                sh = cand.shapes[leg]
-                moves = _moves(sh, length, ds, dn)
-                out.append((cand.legs.base_joints[leg], n, length, sh, moves))
-            else:
-                i = legs[q]
-                k = lv.rep[b]
-                mo = self.motion
+        for slots, is_fixed in ((I, fixed), (J, False)):
+            if is_fixed:
+                i, k, mo = slots[q], lv.rep[b], self.motion
                 out.append((mo.e_u[i], mo.e_n[k, i], mo.e_l[k, i], mo.e_shapes[i], lv.e_moves[b, i]))
+            else:
+                leg = cand.per * m + slots[q]
+                length, n, _, ds, dn, _ = self._legs_at(cand, lv, b, leg)
+                sh = cand.shapes[leg]
+                out.append((cand.legs.base_joints[leg], n, length, sh, _moves(sh, length, ds, dn)))
         return out
 
-    def _pair_index(self, pp: bool):
-        pairs = self.pairs[self.pairs[:, 0] >= 6] if pp else self.pairs[self.pairs[:, 0] < 6]
-        return (pairs[:, 0] - 6 if pp else pairs[:, 0]), pairs[:, 1] - 6
-
-    def _pair_bound(self, cand: Candidates, pp: bool, lv: _Level, b, m, q, body) -> np.ndarray:
+    def _pair_bound(self, cand, spec, lv: _Level, b, m, q, body) -> np.ndarray:
         """The bound over blocks ``b`` of the clearance of one body pair ``body`` (``2 k_i +
         k_j``, k = 0 tube, 1 rod) of pairs ``q`` of candidates ``m`` (flat (I,)): its
         distance at the representative minus both bodies' displacement bounds (exact at a
         single sample)."""
-        (ui, ni, li, si, mi), (uj, nj, lj, sj, mj) = self._pair_legs(cand, pp, lv, b, m, q)
+        (ui, ni, li, si, mi), (uj, nj, lj, sj, mj) = self._pair_legs(cand, spec, lv, b, m, q)
         bi, bj = body // 2, body % 2
         pick = lambda v, k: np.take_along_axis(v, k[:, None], axis=-1)[:, 0]  # noqa: E731
         d = _body_pair_distance(ui, ni, li, si, bi, uj, nj, lj, sj, bj)
@@ -419,48 +412,16 @@ class ConstraintEvaluator:
             bound[flagged] = worst.min(axis=1) if self.lower[k] else worst.max(axis=1)
         return bound
 
-    # ----------------------------------------------------------------------- values
-    def values(self, cand: Candidates) -> np.ndarray:
-        """(M, C) the worst value of each constraint per candidate: exact for a violated
-        constraint, a bound on the safe side otherwise (module docstring)."""
-        M = cand.n
-        self._lim = self.limits_of(cand)
-        top = self.levels[0]
-        Nb = len(top.rep)
-        grid = np.meshgrid(np.arange(Nb), np.arange(M), np.arange(3), indexing="ij")
-        b0, m0, j0 = (g.ravel() for g in grid)                                         # (Nb M 3,)
-        leg0 = 3 * m0 + j0
-        reps = self._pneumatic(cand, top, b0, leg0)
-        out = np.empty((M, len(self.names)))
-        for k, name in enumerate(self.names):
-            reduce = np.min if self.lower[k] else np.max
-            if name in _PER_LEG:
-                fn = lambda lv, b, m, leg, _n=name: self._leg_bound(  # noqa: E731
-                    cand, _n, leg, *self._pneumatic(cand, lv, b, leg))
-                bound = self._refine(k, 0, b0, self._leg_bound(cand, name, leg0, *reps), fn, m0, leg0)
-                worst = reduce(bound.reshape(Nb, M, 3), axis=(0, 2))
-                if name in self.electric:
-                    worst = np.maximum(worst, self.electric[name])
-            elif name in ("clearance_ep", "clearance_pp"):
-                worst = self._clearance(cand, name == "clearance_pp")
-            elif name == "gas_tank_volume":
-                law = cand.law
-                worst = (law.volume - law.area * (cand.home_lengths - cand.legs.min_length)).reshape(M, 3).min(axis=1)
-            else:
-                worst = np.full(M, self.electric[name])
-            out[:, k] = worst
-        return out
-
-    def _clearance(self, cand: Candidates, pp: bool) -> np.ndarray:
-        """Per candidate (M,) smallest clearance of the pairs of one kind: at the top level
-        the two legs' whole axes (one bound for the four body pairs), where that could
-        cross the limit the four body pairs, and each body pair that could cross refined
-        on its own (:meth:`_pair_bound`, :meth:`_refine`)."""
-        k = self.names.index("clearance_pp" if pp else "clearance_ep")
+    def _clearance(self, cand, k: int) -> np.ndarray:
+        """Per candidate (M,) smallest clearance of the pairs of constraint ``k``'s kind:
+        at the top level the two legs' whole axes (one bound for the four body pairs),
+        where that could cross the limit the four body pairs, and each body pair that
+        could cross refined on its own (:meth:`_pair_bound`, :meth:`_refine`)."""
+        spec = self._pair_spec(self.names[k])
         top, M = self.levels[0], cand.n
-        Nb, Q = len(top.rep), len(self._pair_index(pp)[1])
+        Nb, Q = len(top.rep), len(spec[1])
         b, m, q = (g.ravel() for g in np.meshgrid(np.arange(Nb), np.arange(M), np.arange(Q), indexing="ij"))
-        (ui, ni, li, si, mi), (uj, nj, lj, sj, mj) = self._pair_legs(cand, pp, top, b, m, q)
+        (ui, ni, li, si, mi), (uj, nj, lj, sj, mj) = self._pair_legs(cand, spec, top, b, m, q)
         bound = _axis_bound(ui, ni, li, si, mi.max(axis=-1), uj, nj, lj, sj, mj.max(axis=-1))
         near = np.nonzero(self._crosses(k, bound, m))[0]
         if len(near):
@@ -468,17 +429,197 @@ class ConstraintEvaluator:
             bodies = (d - mi[near][..., :, None] - mj[near][..., None, :]).reshape(-1, 4)   # (n, 4)
             item, body = np.nonzero(self._crosses(k, bodies, m[near][:, None]))
             if len(item):
-                fn = lambda lv, b_, m_, q_, body_: self._pair_bound(cand, pp, lv, b_, m_, q_, body_)  # noqa: E731
+                fn = lambda lv, b_, m_, q_, body_: self._pair_bound(cand, spec, lv, b_, m_, q_, body_)  # noqa: E731
                 rows = near[item]
                 bodies[item, body] = self._refine(k, 0, b[rows], bodies[item, body], fn, m[rows], q[rows], body)
             bound[near] = bodies.min(axis=1)
         return bound.reshape(Nb, M, Q).min(axis=(0, 2))
 
-    def G(self, cand: Candidates) -> np.ndarray:
+    def values(self, cand) -> np.ndarray:
+        """(M, C) the worst value of each constraint per candidate: exact for a violated
+        constraint, a bound on the safe side otherwise
+        (module docstring)."""
+        self._lim = self.limits_of(cand)
+        out = np.empty((cand.n, len(self.names)))
+        for k, name in enumerate(self.names):
+            out[:, k] = self._worst(cand, k, name)
+        return out
+
+    def G(self, cand) -> np.ndarray:
         """(M, C) pymoo constraint values, ``<= 0`` feasible: ``-margin / scale``."""
         v = self.values(cand)
         margin = np.where(self.lower, v - self._lim, self._lim - v)
-        scale = np.array([SCALES[u] for u in self.units])
         with np.errstate(invalid="ignore"):
-            g = -margin / scale
+            g = -margin / self.scales
         return np.where(np.isfinite(g), g, 1e12)
+
+
+class ConstraintEvaluator(_BlockBounds):
+    """The constraint values of many PWCS candidates (:class:`~stewart_pin.design.evaluator.Candidates`)
+    over fixed pose sets (see the module docstring). ``params``: the description (its
+    PWCS gives the pneumatic legs' bodies, layout angles and model); ``pose_sets``:
+    ``name``, ``X`` (N, 6), ``times`` each.
+
+    ``names``, ``limits``, ``units``, ``lower`` describe the enforced
+    constraints in order; :meth:`G` gives ``(M, C)``. Raises OptimizationError when a
+    constraint that no PWCS changes is violated (nothing the optimizer could fix)."""
+
+    def __init__(self, params: RobotParams, pose_sets: Sequence[Poses], block_duration: float = BLOCK_DURATION):
+        self._setup(params)
+        self.params = params
+        fm = feasibility_model(params, pwcs=True)
+        X = np.concatenate([np.asarray(ps.X, dtype=float).reshape(-1, 6) for ps in pose_sets])
+        self.n_poses = len(X)
+        # the electric legs alone: once
+        ve = pose_values(feasibility_model(params, pwcs=False), X)
+        self.electric = {"stroke": float(ve.stroke_margin.min()), "clearance_ee": float(ve.clearance.min()),
+                         "condition_number": float(ve.condition_number.max()),
+                         "ujoint_angle": float(ve.ujoint_angle.max()),
+                         "spherical_angle": float(ve.spherical_angle.max())}
+        for c in set(self.names) & set(_ELECTRIC):
+            k = self.names.index(c)
+            if self._margin(k, self.electric[c]) < -1e-9 * max(1.0, abs(self.limits[k])):
+                raise OptimizationError(f"{c}: the electric legs alone violate {CONSTRAINTS[c].key} "
+                                        f"(worst {self.electric[c]:.6g} {self.units[k]}, limit {self.limits[k]:.6g}) "
+                                        "on the checked poses; no PWCS design can be feasible")
+        P = X[:, :3] + np.array([0.0, 0.0, params.geometry.zh])
+        _, le, ne = leg_vectors(fm.electric, X)                     # (N, 6), (N, 6, 3)
+        shapes = leg_shapes(params, False)
+        e_shapes = np.column_stack([getattr(shapes, k) for k in SHAPE_KEYS])  # (6, 4)
+        self.motion = _Motion(P, rotation_matrices(X[:, 3:]), fm.electric.base_joints, le, ne, e_shapes)
+        self.levels = _levels(pose_sets, self.motion, block_duration)
+        ep = [(i, j) for i in range(6) for j in range(3)]
+        pp = [(0, 1), (0, 2), (1, 2)]
+        self._pairs = {"clearance_ep": (np.array([i for i, _ in ep]), np.array([j for _, j in ep]), True),
+                       "clearance_pp": (np.array([i for i, _ in pp]), np.array([j for _, j in pp]), False)}
+
+    def _pair_spec(self, name: str):
+        return self._pairs[name]
+
+    def limits_of(self, cand: Candidates) -> np.ndarray:
+        """(M, C) the limits per candidate: the description's, except the gas pressure
+        limits when ``pwcs.gas.max_pressure`` / ``min_pressure`` are design variables."""
+        lim = np.tile(self.limits, (cand.n, 1))
+        for k, name in enumerate(self.names):
+            if name.startswith("gas_pressure"):
+                lim[:, k] = cand.values[CONSTRAINTS[name].key]
+        return lim
+
+    def _worst(self, cand: Candidates, k: int, name: str) -> np.ndarray:
+        if name in _PER_LEG:
+            worst = self._per_leg(cand, k, np.arange(3))
+            if name in self.electric:
+                worst = np.maximum(worst, self.electric[name])
+            return worst
+        if name in self._pairs:
+            return self._clearance(cand, k)
+        if name == "gas_tank_volume":
+            return cand.tank_volumes()
+        return np.full(cand.n, self.electric[name])
+
+
+class MachineConstraints(_BlockBounds):
+    """The constraint values of whole-machine candidates (:class:`MachineBatch`: every leg
+    of each candidate is its own, from its validated description) over fixed pose sets:
+    the same constraints, blocks and bounds as :class:`ConstraintEvaluator` for all nine
+    legs, plus the condition number of the electric legs' homogeneous Jacobian bounded
+    over a block by Weyl's inequality: with ``delta >= ||J_k - J_rep||_2`` (rows ``[n_i,
+    (R s'_i x n_i) / Lc]`` change by at most ``dn_i`` and ``|s'_i| (dR + dn_i) / Lc``),
+    ``cond <= (s_max + delta) / (s_min - delta)`` (inf when ``s_min <= delta``). The
+    platform motion bounds of the blocks do not depend on the candidate: computed once.
+    ``params``: the base description (which constraints are enforced)."""
+
+    def __init__(self, params: RobotParams, pose_sets: Sequence[Poses], block_duration: float = BLOCK_DURATION):
+        self._setup(params)
+        self.params = params
+        X = np.concatenate([np.asarray(ps.X, dtype=float).reshape(-1, 6) for ps in pose_sets])
+        self.n_poses = len(X)
+        # platform positions without zh: each candidate's base joints are lowered by its own zh
+        self.motion = _Motion(X[:, :3].copy(), rotation_matrices(X[:, 3:]))
+        self.levels = _levels(pose_sets, self.motion, block_duration)
+        pairs = np.array([(i, j) for i in range(9) for j in range(i + 1, 9)])
+        kind = np.array(["clearance_ee", "clearance_ep", "clearance_pp"])[(pairs >= 6).sum(axis=1)]
+        self._pairs = {name: (pairs[kind == name, 0], pairs[kind == name, 1], False) for name in set(kind)}
+
+    def _pair_spec(self, name: str):
+        return self._pairs[name]
+
+    def limits_of(self, cand: "MachineBatch") -> np.ndarray:
+        return cand.limits
+
+    def _worst(self, cand: "MachineBatch", k: int, name: str) -> np.ndarray:
+        slots = {"stroke": np.arange(6), "ujoint_angle": np.arange(9), "spherical_angle": np.arange(9)}
+        if name in _PER_LEG or name in slots:
+            return self._per_leg(cand, k, slots.get(name, np.arange(6, 9)))
+        if name in self._pairs:
+            return self._clearance(cand, k)
+        if name == "gas_tank_volume":
+            return cand.tank_volumes()
+        return self._condition(cand, k)
+
+    def _cond_bound(self, cand: "MachineBatch", lv: _Level, b, m) -> np.ndarray:
+        """Bound (I,) of the condition number over blocks ``b`` of candidates ``m`` (class docstring)."""
+        leg = cand.per * m[:, None] + np.arange(6)                      # (I, 6)
+        _, n, _, _, dn, dR = self._legs_at(cand, lv, b[:, None], leg)
+        s = cand.legs.platform_joints[leg]
+        rs = np.matmul(self.motion.R[lv.rep[b]][:, None], s[..., None])[..., 0]
+        lc = cand.lc[m][:, None, None]
+        J = np.concatenate([n, np.cross(rs, n) / lc], axis=-1)          # (I, 6, 6)
+        sv = np.linalg.svd(J, compute_uv=False)
+        rho = np.linalg.norm(s, axis=-1)
+        delta = np.sqrt((dn ** 2 + (rho * (dR + dn) / lc[..., 0]) ** 2).sum(axis=1))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            cond = (sv[:, 0] + delta) / (sv[:, -1] - delta)
+        return np.where((sv[:, -1] > delta) & np.isfinite(cond), cond, np.inf)
+
+    def _condition(self, cand: "MachineBatch", k: int) -> np.ndarray:
+        top, M = self.levels[0], cand.n
+        Nb = len(top.rep)
+        b0, m0 = (g.ravel() for g in np.meshgrid(np.arange(Nb), np.arange(M), indexing="ij"))
+        fn = lambda lv, b, m: self._cond_bound(cand, lv, b, m)  # noqa: E731
+        bound = self._refine(k, 0, b0, fn(top, b0, m0), fn, m0)
+        return bound.reshape(Nb, M).max(axis=0)
+
+    def batch(self, machines: Sequence[tuple[RobotParams, Mechanism]]) -> "MachineBatch":
+        """The :class:`MachineBatch` of candidates given as (validated description, its
+        :func:`~stewart_pin.geometry.mechanism` with the PWCS)."""
+        return MachineBatch(machines, self.names)
+
+
+class MachineBatch:
+    """M whole-machine candidates as flat arrays of their nine legs each (``per = 9``,
+    leg ``9 m + j``): ``legs`` (base joints lowered by the candidate's ``zh``, so that the
+    platform motion is shared), ``home_directions`` (9 M, 3), ``shapes`` (9 M, 4), ``lc``
+    (M,) the Jacobian's characteristic length, ``limits`` (M, C) of the constraints
+    ``names`` and, for gas springs, ``law`` (3 M legs)."""
+
+    per = 9
+
+    def __init__(self, machines: Sequence[tuple[RobotParams, Mechanism]], names: Sequence[str]):
+        self.n = len(machines)
+        cat = lambda f: np.concatenate([f(p, mech) for p, mech in machines])  # noqa: E731
+        lower = lambda p, mech: mech.base_joints - np.array([0.0, 0.0, mech.zh])  # noqa: E731
+        self.legs = SimpleNamespace(base_joints=cat(lower), platform_joints=cat(lambda p, m: m.platform_joints),
+                                    min_length=cat(lambda p, m: m.min_length), max_length=cat(lambda p, m: m.max_length))
+        home = cat(lambda p, m: home_leg_vectors(m.base_joints, m.platform_joints, m.zh))
+        self.home_directions = home / np.linalg.norm(home, axis=1)[:, None]
+        self.shapes = cat(lambda p, m: np.column_stack([getattr(leg_shapes(p, True), k) for k in SHAPE_KEYS]))
+        self.lc = np.array([np.linalg.norm(mech.platform_joints[:6], axis=1).max() for _, mech in machines])
+        limits = []
+        for p, _ in machines:
+            fm = feasibility_model(p, pwcs=True)
+            limits.append([fm.limit(c) if c in CONSTRAINTS else 0.0 for c in names])
+        self.limits = np.array(limits, dtype=float).reshape(self.n, len(names))
+        laws = [mech.gas for _, mech in machines]
+        self.law = None if laws[0] is None else GasLaw(**{f.name: np.concatenate([getattr(g, f.name) for g in laws])
+                                                           for f in fields(GasLaw)})
+
+    def gas_index(self, leg):
+        """Index in ``law`` of flat legs ``leg`` (pneumatic legs only)."""
+        return 3 * (leg // 9) + leg % 9 - 6
+
+    def tank_volumes(self) -> np.ndarray:
+        """(M,) smallest tank + lines volume ``volume - A (l_home - l_min)`` of a pneumatic leg."""
+        law = self.law
+        lmin = self.legs.min_length.reshape(self.n, 9)[:, 6:].ravel()
+        return (law.volume - law.area * (law.home_length - lmin)).reshape(self.n, 3).min(axis=1)

@@ -40,7 +40,7 @@ from .constraints import checked_pose_sets, constraint_report
 from .variables import design_params
 
 __all__ = ["Interpretation", "payload_weight", "population_costs", "extreme_costs", "TrajectoryCost", "CostTerms",
-           "cost_terms", "DesignCost", "design_cost", "critical_trajectory", "resolve_trajectories",
+           "cost_terms", "DesignCost", "design_cost", "constraint_g", "critical_trajectory", "resolve_trajectories",
            "reference_forces"]
 
 
@@ -185,7 +185,9 @@ class DesignCost:
     (Eq. 26), ``terms``, the layout rotation ``theta_deg``, the inverse-dynamics
     ``method``, ``params`` (the validated description of the design) and
     ``constraints`` (:func:`~stewart_pin.design.constraints.constraint_report` over the
-    poses the optimizer checks; None when not computed)."""
+    poses the optimizer checks; None when not computed) and ``objectives`` ``{name:
+    value}`` (every objective of :mod:`~stewart_pin.design.objectives`; ``margin`` only
+    with the constraints)."""
 
     design: dict[str, float]
     terms: CostTerms
@@ -193,6 +195,7 @@ class DesignCost:
     method: str
     params: RobotParams
     constraints: list[dict[str, Any]] | None = None
+    objectives: dict[str, float] | None = None
 
     @property
     def feasible(self) -> bool | None:
@@ -209,9 +212,10 @@ class DesignCost:
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON printed by ``stewart-pin cost``: the terms, ``design``, ``theta_deg``,
-        ``method``, ``feasible`` and ``constraints``."""
+        ``method``, ``objectives``, ``feasible`` and ``constraints``."""
         return {**self.terms.to_dict(), "design": dict(self.design), "theta_deg": self.theta_deg,
-                "method": self.method, "feasible": self.feasible, "constraints": self.constraints}
+                "method": self.method, "objectives": self.objectives, "feasible": self.feasible,
+                "constraints": self.constraints}
 
 
 def design_cost(params: RobotParams, design: Mapping[str, float], trajectories: Sequence[str | Trajectory] | None,
@@ -223,19 +227,38 @@ def design_cost(params: RobotParams, design: Mapping[str, float], trajectories: 
     description as it is) on ``params``, from scratch: the design applied to the
     description (:func:`~stewart_pin.design.variables.design_params`), a new model and
     :func:`stewart_pin.forces.actuator_forces` by ``method`` along ``trajectories``
-    (names / CSV paths / :class:`Trajectory`; None: the critical trajectory). With
-    ``feasibility`` also the constraints the optimizer enforces, from the full check over
-    home, the six standard trajectories and ``trajectories``."""
+    (names / CSV paths / :class:`Trajectory`; None: the default of :func:`resolve_trajectories`
+    for these keys, as ``optimize`` would choose). With ``feasibility`` also the
+    constraints the optimizer enforces, from the full check over home, the six standard
+    trajectories and ``trajectories``. Every objective of
+    :mod:`~stewart_pin.design.objectives` is reported (``margin`` from that check)."""
+    from .objectives import OBJECTIVES, objective_values
+
     params.require("pwcs", purpose="the cost of a PWCS design")
     design = {str(k): float(v) for k, v in design.items()}
     cand = design_params(params, design)
     robot = load(cand)
-    trajs, _ = resolve_trajectories(robot, trajectories, sample_rate)
+    trajs, _ = resolve_trajectories(robot, trajectories, sample_rate, keys=tuple(design))
     results = [actuator_forces(robot, tr, method) for tr in trajs]
     terms = cost_terms([r.actuator_forces for r in results], payload_weight(cand), w1, w2, interpretation,
                        names=[tr.name for tr in trajs])
     rows = constraint_report(cand, checked_pose_sets(cand, trajs, sample_rate)) if feasibility else None
-    return DesignCost(design, terms, float(np.degrees(cand.pwcs.theta)), results[0].method, cand, rows)
+    names = [n for n in OBJECTIVES if n != "margin" or rows is not None]
+    values = objective_values(names, [r.actuator_forces[None] for r in results],
+                              [r.leg_speeds[None, :, :6] for r in results], trajs, payload_weight(cand), w1, w2,
+                              interpretation, None if rows is None else constraint_g(rows)[None])
+    return DesignCost(design, terms, float(np.degrees(cand.pwcs.theta)), results[0].method, cand, rows,
+                      dict(zip(names, map(float, values[0]))))
+
+
+def constraint_g(rows: Sequence[Mapping[str, Any]]) -> np.ndarray:
+    """(C,) the constraint values ``G = -margin / scale`` of the enforced rows of a
+    :func:`~stewart_pin.design.constraints.constraint_report` (what the optimizer's
+    constraints approximate from the safe side)."""
+    from .constraints import SCALES
+
+    return np.array([-(c["margin"] if c["margin"] is not None else -np.inf) / SCALES[c["unit"]]
+                     for c in rows if c["enforced"]])
 
 
 # ------------------------------------------------------------------ trajectories
@@ -250,11 +273,20 @@ def critical_trajectory(robot: StewartRobot, sample_rate: float = 1000.0) -> tup
 
 
 def resolve_trajectories(robot: StewartRobot, trajectories: Sequence[str | Trajectory] | str | Trajectory | None,
-                         sample_rate: float) -> tuple[list[Trajectory], list[dict[str, Any]] | None]:
+                         sample_rate: float, keys: Sequence[str] = ()) -> tuple[list[Trajectory],
+                                                                                list[dict[str, Any]] | None]:
     """The trajectories a design is judged on: names (standard) / CSV paths /
-    :class:`Trajectory` objects, or (None or empty) the critical trajectory. Returns the
-    trajectories and the critical ranking (None when the trajectories were given)."""
+    :class:`Trajectory` objects, or (None or empty) the default: the critical trajectory
+    when every design key ``keys`` is a PWCS key (:data:`~stewart_pin.design.variables.FAST_KEYS`),
+    else all six standard trajectories (a new geometry can change which one is
+    critical: the worst case). Returns the trajectories and the critical ranking (None
+    unless the critical trajectory was chosen)."""
+    from .variables import FAST_KEYS
+
     if trajectories is None or (not isinstance(trajectories, (str, Trajectory)) and len(trajectories) == 0):
+        if any(k not in FAST_KEYS for k in keys):
+            robot.params.require("workspace", purpose="the six standard trajectories (no trajectory given)")
+            return list(standard_trajectories(robot, sample_rate).values()), None
         robot.params.require("workspace", purpose="choosing the critical trajectory (no trajectory given)")
         name, ranking = critical_trajectory(robot, sample_rate)
         return [resolve_trajectory(name, robot, sample_rate)], ranking

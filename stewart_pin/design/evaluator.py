@@ -111,6 +111,17 @@ class Candidates:
             per_leg["area"] = np.pi * per_leg["area"] ** 2 / 4.0
             self.law = gas_law(pw.gas, self.home_lengths, **per_leg)
 
+    per = 3  # designed legs per candidate (the pneumatic ones), for the constraints
+
+    def gas_index(self, leg):
+        """Index in ``law`` of flat legs ``leg`` (the same: every leg here is pneumatic)."""
+        return leg
+
+    def tank_volumes(self) -> np.ndarray:
+        """(M,) smallest tank + lines volume ``volume - A (l_home - l_min)`` of a pneumatic leg."""
+        law = self.law
+        return (law.volume - law.area * (self.home_lengths - self.legs.min_length)).reshape(self.n, 3).min(axis=1)
+
     def forces(self, index: slice, lengths: np.ndarray, speeds: np.ndarray) -> np.ndarray:
         """Pneumatic forces (N, legs) of the legs ``index`` of ``legs`` at their lengths
         and speeds (N, legs): the constant Fp, or the gas law (:data:`VOLUME_FLOOR`)."""
@@ -143,6 +154,7 @@ class PwcsEvaluator:
         self._f0: list[np.ndarray] = []
         self._inv: list[np.ndarray] = []
         self._motion = []
+        self._speeds: list[np.ndarray] = []
         for traj in self.trajectories:
             motion = platform_motion(mech6, traj.X, traj.Xdot, traj.Xddot)
             # time chunks keep the working set of the leg kernels in cache
@@ -150,12 +162,17 @@ class PwcsEvaluator:
                                  for sl in _chunks(len(traj.times), chunk)])
             kin = leg_kinematics(mech6, traj.X, traj.Xdot, traj.Xddot, times=traj.times)
             self._f0.append(inverse_dynamics(mech6, kin).actuator_forces.copy())
+            self._speeds.append(kin.speeds.copy())
             JT = np.swapaxes(jacobian_v(mech6, traj.X), 1, 2)  # (N, 6, 6) = J_V^T
             self._inv.append(np.linalg.inv(JT))
 
     def electric_forces_without_pwcs(self) -> list[np.ndarray]:
         """Per trajectory (N_k, 6): the machine without pneumatic legs."""
         return [f.copy() for f in self._f0]
+
+    def electric_speeds(self) -> list[np.ndarray]:
+        """Per trajectory (N_k, 6): the electric leg speeds (m/s), the same for every candidate."""
+        return [v.copy() for v in self._speeds]
 
     def candidates(self, design: Mapping[str, object]) -> Candidates:
         """The :class:`Candidates` of ``design`` ``{key: (M,) values or a scalar}``."""

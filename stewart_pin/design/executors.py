@@ -33,9 +33,11 @@ import numpy as np
 from .._process import children_ignore_sigint, die_with_parent, signals_deferred
 from ..errors import OptimizationError
 from ..model import load
-from .constraints import ConstraintEvaluator
-from .cost import population_costs
+from ..params import load_params
+from .constraints import ConstraintEvaluator, MachineConstraints
 from .evaluator import PwcsEvaluator
+from .machine import INVALID_G, INVALID_OBJECTIVE, MachineEvaluator
+from .objectives import objective_values, to_minimize
 
 __all__ = ["Executor", "CandidateEvaluator", "build_evaluator", "batch_objectives", "Runner"]
 
@@ -54,14 +56,30 @@ _WORKER_LOCK = threading.Lock()
 @dataclass
 class CandidateEvaluator:
     """What a worker evaluates candidates with: their electric forces along the
-    optimization trajectories and their constraints over the checked pose sets."""
+    optimization trajectories and their constraints over the checked pose sets; the
+    PWCS fast path (:class:`PwcsEvaluator`, :class:`ConstraintEvaluator`) or, when a
+    design variable is not a PWCS key, whole machines (:class:`MachineEvaluator`,
+    :class:`MachineConstraints`)."""
 
-    forces: PwcsEvaluator
-    constraints: ConstraintEvaluator
+    forces: PwcsEvaluator | MachineEvaluator
+    constraints: ConstraintEvaluator | MachineConstraints
+
+    @property
+    def machine(self) -> bool:
+        return isinstance(self.forces, MachineEvaluator)
+
+    @property
+    def trajectories(self) -> list:
+        return self.forces.trajectories
 
 
 def build_evaluator(spec: Mapping[str, Any]) -> CandidateEvaluator:
-    """A new evaluator of the spec's robot description along its trajectories and pose sets."""
+    """A new evaluator of the spec's robot description along its trajectories and pose
+    sets: whole machines when ``spec["machine"]``, else the PWCS fast path."""
+    if spec.get("machine"):
+        params = load_params(spec["params"])
+        return CandidateEvaluator(MachineEvaluator(params, spec["trajectories"]),
+                                  MachineConstraints(params, spec["pose_sets"]))
     robot = load(spec["params"])
     return CandidateEvaluator(PwcsEvaluator(robot, spec["trajectories"]),
                               ConstraintEvaluator(robot.params, spec["pose_sets"]))
@@ -79,19 +97,34 @@ def _cached_evaluator(spec: Mapping[str, Any]):
     return ev
 
 
-def batch_objectives(ev: CandidateEvaluator, X: np.ndarray, keys: Sequence[str], F_N: float, w1: float,
-                     w2: float, interpretation: str) -> np.ndarray:
-    """(M, 3 + C): cost, Fmax/F_N, Fave/Fbar_N (Eq. 26-28) and the C constraint values G
+def batch_objectives(ev: CandidateEvaluator, X: np.ndarray, keys: Sequence[str], objectives: Sequence[str],
+                     F_N: float, w1: float, w2: float, interpretation: str) -> np.ndarray:
+    """(M, K + C): the K ``objectives`` as pymoo minimizes them
+    (:func:`~stewart_pin.design.objectives.to_minimize`) and the C constraint values G
     (``<= 0`` feasible) of the candidates X (M, len(keys)), physical values of the
-    design variables ``keys``."""
+    design variables ``keys``. An invalid whole-machine candidate gets
+    :data:`INVALID_OBJECTIVE` and :data:`INVALID_G`."""
     X = np.asarray(X, float)
-    cand = ev.forces.candidates(dict(zip(keys, X.T)))
-    pc = population_costs(ev.forces.electric_forces(cand), F_N, w1, w2, interpretation)
-    return np.column_stack([pc["cost"], pc["fmax_ratio"], pc["fave_ratio"], ev.constraints.G(cand)])
+    if ev.machine:
+        pop = ev.forces.population([dict(zip(keys, map(float, row))) for row in X])
+        forces, speeds, valid = pop.forces, pop.speeds, pop.valid
+        G = np.full((len(X), len(ev.constraints.names)), INVALID_G)
+        if valid.any():
+            G[valid] = ev.constraints.G(ev.constraints.batch(pop.machines))
+    else:
+        cand = ev.forces.candidates(dict(zip(keys, X.T)))
+        forces = ev.forces.electric_forces(cand)
+        speeds = [np.broadcast_to(v, f.shape) for v, f in zip(ev.forces.electric_speeds(), forces)]
+        valid = np.ones(len(X), dtype=bool)
+        G = ev.constraints.G(cand)
+    F = to_minimize(objectives, objective_values(objectives, forces, speeds, ev.trajectories, F_N, w1, w2,
+                                                 interpretation, G))
+    F[~valid[:, None] | ~np.isfinite(F)] = INVALID_OBJECTIVE
+    return np.column_stack([F, G])
 
 
-def _remote_batch(spec, X, keys, F_N, w1, w2, interpretation):
-    return batch_objectives(_cached_evaluator(spec), X, keys, F_N, w1, w2, interpretation)
+def _remote_batch(spec, X, *cost_args):
+    return batch_objectives(_cached_evaluator(spec), X, *cost_args)
 
 
 _POOL_SPEC: dict[str, Any] = {}
@@ -105,8 +138,8 @@ def _init_pool(spec) -> None:
     _cached_evaluator(spec)  # build once per process
 
 
-def _pool_batch(X, keys, F_N, w1, w2, interpretation):
-    return _remote_batch(_POOL_SPEC["spec"], X, keys, F_N, w1, w2, interpretation)
+def _pool_batch(X, *cost_args):
+    return _remote_batch(_POOL_SPEC["spec"], X, *cost_args)
 
 
 def _wait_all(futures: list) -> None:
@@ -147,8 +180,9 @@ def _dask_workers_ignore_sigint():
 class Runner:
     """Evaluates candidate batches: in-process, in a process pool or on Dask.
 
-    ``cost_args``: ``(keys, F_N, w1, w2, interpretation)`` of :func:`batch_objectives`.
-    Call :meth:`start`, then ``runner(X)`` -> (M, 3 + C) objectives and constraints, then
+    ``cost_args``: ``(keys, objectives, F_N, w1, w2, interpretation)`` of
+    :func:`batch_objectives`. Call :meth:`start`, then ``runner(X)`` -> (M, K + C)
+    objectives and constraints, then
     :meth:`close`.
     """
 

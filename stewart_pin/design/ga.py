@@ -1,13 +1,17 @@
 """The genetic-algorithm design of the PWCS (method section 7, Eq. 26-29).
 
-pymoo's GA minimises the cost of Eq. 26 (:mod:`stewart_pin.design.cost`) over the design
-variables (dotted description keys with a box or discrete choices, by default the box of
-Eq. 29: :mod:`stewart_pin.design.variables`) subject to the feasibility limits (pymoo
-constraint handling, ``G <= 0``: :mod:`stewart_pin.design.constraints`); with
-``pareto=True`` NSGA-II also finds the front of the two ratios (``Fmax/F_N``,
-``Fave/Fbar_N``). Candidate forces come from
-:class:`stewart_pin.design.evaluator.PwcsEvaluator` (everything that does not depend on the
-candidate is computed once), for the whole population at once, in batches
+pymoo's GA minimises one objective (:mod:`stewart_pin.design.objectives`; default the cost
+of Eq. 26, :mod:`stewart_pin.design.cost`) over the design variables (dotted description
+keys with a box or discrete choices, by default the box of Eq. 29:
+:mod:`stewart_pin.design.variables`) subject to the feasibility limits (pymoo constraint
+handling, ``G <= 0``: :mod:`stewart_pin.design.constraints`); with two or three
+objectives NSGA-II finds their front and one point of it is chosen (``pick``: the knee
+or the best of one objective). ``pareto=True`` is the Pareto study of the two ratios,
+``objectives=("fmax_ratio", "fave_ratio")``. Candidate forces come from
+:class:`stewart_pin.design.evaluator.PwcsEvaluator` when every variable is a PWCS key
+(everything that does not depend on the candidate is computed once), else from
+:class:`stewart_pin.design.machine.MachineEvaluator` (whole-machine co-design: each
+candidate's own machine), for the whole population at once, in batches
 (:mod:`stewart_pin.design.executors`); after each generation the algorithm is
 checkpointed (:mod:`stewart_pin.design.checkpoint`). The optimum is checked again from
 scratch (:func:`stewart_pin.feasibility.check` of its validated description) and comes
@@ -37,22 +41,26 @@ from .budget import check_run, estimate_run
 from .checkpoint import (checkpoint_path, read_checkpoint, read_run, settings_hash, trajectory_digest,
                          write_checkpoint)
 from .constraints import checked_pose_sets, constraint_report, enforced_constraints
-from .cost import (CostTerms, Interpretation, cost_terms, payload_weight, reference_forces,
+from .cost import (CostTerms, Interpretation, constraint_g, cost_terms, payload_weight, reference_forces,
                    resolve_trajectories)
 from .executors import Executor, Runner, build_evaluator
+from .objectives import OBJECTIVES, check_objectives, check_pick, objective_values, pick_index, to_minimize
 from .parts import part_list
 from .variables import FAST_KEYS, DesignSpace, design_params, design_space
 
-__all__ = ["PwcsProblem", "ParetoFront", "OptimizationResult", "optimize", "resume_optimize",
-           "trajectory_sources"]
+__all__ = ["DesignProblem", "Front", "OptimizationResult", "optimize", "resume_optimize",
+           "trajectory_sources", "PARETO_OBJECTIVES"]
+
+PARETO_OBJECTIVES = ("fmax_ratio", "fave_ratio")
+"""``pareto=True`` (``--pareto``): the Pareto study of Eq. 27-28's two ratios."""
 
 
-class PwcsProblem(Problem):
-    """Design variables -> cost (GA, ``n_obj=1``) or (Fmax/F_N, Fave/Fbar_N) (NSGA-II,
-    ``n_obj=2``), with ``n_constr`` inequality constraints ``G <= 0``, vectorized over
-    the population. ``X`` holds the GA coordinates of :class:`DesignSpace` (a discrete
-    variable's choice index); ``runner`` (the evaluator side) is not serialized with
-    checkpoints; it is re-attached on resume."""
+class DesignProblem(Problem):
+    """Design variables -> ``n_obj`` objectives (as minimized,
+    :func:`~stewart_pin.design.objectives.to_minimize`), with ``n_constr`` inequality
+    constraints ``G <= 0``, vectorized over the population. ``X`` holds the GA
+    coordinates of :class:`DesignSpace` (a discrete variable's choice index); ``runner``
+    (the evaluator side) is not serialized with checkpoints; it is re-attached on resume."""
 
     def __init__(self, space: DesignSpace, n_obj: int, n_constr: int, runner):
         super().__init__(n_var=space.n_var, n_obj=n_obj, n_ieq_constr=n_constr, xl=space.xl, xu=space.xu,
@@ -63,48 +71,37 @@ class PwcsProblem(Problem):
     def _evaluate(self, X, out, *args, **kwargs):
         values = self.space.decode(X)
         obj = self.runner(np.column_stack([values[k] for k in self.space.keys]))
-        out["F"] = obj[:, :1] if self.n_obj == 1 else obj[:, 1:3]
+        out["F"] = obj[:, :self.n_obj]
         if self.n_ieq_constr:
-            out["G"] = obj[:, 3:]
+            out["G"] = obj[:, self.n_obj:]
 
 
 # ---------------------------------------------------------------------- results
 @dataclass(frozen=True, eq=False)
-class ParetoFront:
-    """The NSGA-II front of the two objectives of Eq. 27-28, sorted by the first.
+class Front:
+    """The NSGA-II front of two or three objectives, its feasible points sorted by the
+    objectives in order.
 
-    ``X`` (K, n_var): designs (the values of ``keys``); ``F`` (K, 2): (Fmax/F_N, Fave/Fbar_N);
-    ``weighted_sum`` (K,): w1 F[:, 0] + w2 F[:, 1]; ``history``: one record per generation
-    (``n_eval``, ``best`` = smallest weighted sum, ``front_size``, ``generation``);
-    ``ga_optimum``: the GA optimum's design, two ratios and cost; ``elapsed_s``.
+    ``objectives``: their names; ``X`` (K, n_var): designs (the values of ``keys``);
+    ``F`` (K, n): objective values as reported (a maximized one, ``margin``: larger is
+    better; there a certified lower bound from the block bounds); ``feasible`` (K,);
+    ``pick``: the rule (``knee`` or ``min:NAME``) and ``picked`` the index it chose.
     """
 
+    objectives: tuple[str, ...]
     X: np.ndarray
     F: np.ndarray
-    weighted_sum: np.ndarray
-    history: list[dict[str, Any]]
-    ga_optimum: dict[str, float]
-    elapsed_s: float
+    feasible: np.ndarray
+    pick: str
+    picked: int
     keys: tuple[str, ...] = ()
 
-    OBJECTIVES: ClassVar[tuple[str, str]] = ("Fmax/F_N", "Fave/Fbar_N")
-
-    @property
-    def best_index(self) -> int:
-        """Index of the smallest weighted sum."""
-        return int(np.argmin(self.weighted_sum))
-
-    @property
-    def weighted_sum_best(self) -> dict[str, float]:
-        k = self.best_index
-        return {**dict(zip(self.keys, map(float, self.X[k]))), "cost": float(self.weighted_sum[k])}
-
     def to_dict(self) -> dict[str, Any]:
-        """The JSON form (``pareto.json``)."""
-        return {"objectives": list(self.OBJECTIVES), "X": self.X.tolist(), "F": self.F.tolist(),
-                "weighted_sum": self.weighted_sum.tolist(), "weighted_sum_best_index": self.best_index,
-                "weighted_sum_best": self.weighted_sum_best, "history": self.history,
-                "elapsed_s": self.elapsed_s, "ga_optimum": self.ga_optimum}
+        """The JSON form (``front`` of ``result.json``)."""
+        return {"objectives": list(self.objectives), "pick": self.pick, "picked": self.picked,
+                "points": [{"design": dict(zip(self.keys, map(float, x))),
+                            "objectives": dict(zip(self.objectives, map(float, f))), "feasible": bool(ok)}
+                           for x, f, ok in zip(self.X, self.F, self.feasible)]}
 
 
 @dataclass(frozen=True, eq=False)
@@ -112,7 +109,12 @@ class OptimizationResult:
     """What :func:`optimize` found (Eq. 26-29).
 
     ``X`` (n_var,): the best design (the values of the design variables ``keys``), also as
-    ``best`` ``{key: value}``; ``F`` (1,): its cost (Eq. 26), also as ``cost``; ``terms``: the cost terms
+    ``best`` ``{key: value}``: the GA optimum, or the front's point ``pick`` chose;
+    ``F`` (1,): its cost (Eq. 26), also as ``cost``; ``objective_names``: the run's
+    objectives; ``objectives``: every objective of the design ``{name: value}``
+    (:mod:`~stewart_pin.design.objectives`; ``margin`` from the full check), what
+    ``stewart-pin cost`` reproduces; ``front``: the NSGA-II :class:`Front` (two or three
+    objectives, else None); ``terms``: the cost terms
     on the optimization trajectories (:class:`~stewart_pin.design.cost.CostTerms`);
     ``params``: the validated description of the optimized robot; ``history``: one record
     per generation (``generation``, ``n_eval``, ``best`` = best cost, ``mean`` =
@@ -121,8 +123,7 @@ class OptimizationResult:
     value, limit, margin, where, ``enforced``, ``active``); ``part_list``
     (:func:`~stewart_pin.design.parts.part_list`); ``critical_ranking``: the ranking that chose
     the default trajectory (None when trajectories were given); ``reference_forces``: the
-    six-trajectory force statistics (None with ``report=False``); ``pareto``: the NSGA-II
-    front (None unless requested); ``settings``, ``versions``, ``timing``: as written.
+    six-trajectory force statistics (None with ``report=False``); ``settings``, ``versions``, ``timing``: as written.
     :meth:`to_dict` is the JSON document of ``result.json``.
     """
 
@@ -137,8 +138,10 @@ class OptimizationResult:
     versions: dict[str, str]
     timing: dict[str, float]
     reference_forces: dict[str, dict[str, Any]] | None = None
-    pareto: ParetoFront | None = None
+    front: Front | None = None
     keys: tuple[str, ...] = ()
+    objective_names: tuple[str, ...] = ("cost",)
+    objectives: dict[str, float] | None = None
     variables: list[dict[str, Any]] | None = None
     constraints: list[dict[str, Any]] | None = None
     part_list: dict[str, Any] | None = None
@@ -172,7 +175,9 @@ class OptimizationResult:
     def to_dict(self) -> dict[str, Any]:
         """The JSON document of ``result.json``."""
         doc: dict[str, Any] = {
-            "robot": self.params.name, "best": self.best, "cost": self.cost, "terms": self.terms.to_dict(),
+            "robot": self.params.name, "best": self.best, "cost": self.cost,
+            "objective_names": list(self.objective_names), "objectives": self.objectives,
+            "terms": self.terms.to_dict(),
             "variables": self.variables, "constraints": self.constraints,
             "active_constraints": self.active_constraints, "active_bounds": self.active_bounds,
             "part_list": self.part_list,
@@ -183,17 +188,17 @@ class OptimizationResult:
         if self.reference_forces is not None:
             doc["trajectories"] = self.reference_forces
         doc["timing"] = self.timing
-        if self.pareto is not None:
-            doc["pareto_summary"] = {"front_size": len(self.pareto.F),
-                                     "weighted_sum_best": self.pareto.weighted_sum_best}
+        if self.front is not None:
+            doc["front"] = self.front.to_dict()
         return doc
 
 
 def _run_stage(stage: str, algorithm_factory: Callable[[], Any], problem, generations: int,
                settings: dict, checkpoint_dir: Path | None, resume_dir: Path | None,
                progress: bool, callback, record: Callable[[Any], dict],
-               run: Mapping[str, Any]) -> tuple[Any, list[dict]]:
-    """Run one pymoo algorithm generation by generation with checkpoints."""
+               run: Mapping[str, Any], names: Sequence[str]) -> tuple[Any, list[dict]]:
+    """Run one pymoo algorithm generation by generation with checkpoints; the progress
+    bar shows the generations, evaluations/s and the best of each objective ``names``."""
     from pymoo.termination.max_gen import MaximumGenerationTermination
     from tqdm.auto import tqdm
 
@@ -215,6 +220,7 @@ def _run_stage(stage: str, algorithm_factory: Callable[[], Any], problem, genera
                         seed=settings["seed"], verbose=False)
     bar = tqdm(total=generations, initial=min(len(history), generations), desc=stage, unit="gen",
                disable=None if progress else True, file=sys.stderr, leave=False)  # None: off when not a terminal
+    t0, n0 = time.perf_counter(), algorithm.evaluator.n_eval
     try:
         while len(history) < generations:
             algorithm.next()
@@ -226,7 +232,9 @@ def _run_stage(stage: str, algorithm_factory: Callable[[], Any], problem, genera
                                  {"algorithm": algorithm, "history": history, "generation": len(history)},
                                  run)
             bar.update()
-            bar.set_postfix(best=f"{rec['best']:.5f}")
+            rate = (algorithm.evaluator.n_eval - n0) / max(time.perf_counter() - t0, 1e-9)
+            best = rec["best"] if isinstance(rec["best"], list) else [rec["best"]]
+            bar.set_postfix_str(f"{rate:.0f} eval/s, best {' '.join(f'{name} {v:.5g}' for name, v in zip(names, best))}")
             if callback is not None:
                 callback(stage, len(history), rec)
     finally:
@@ -243,18 +251,27 @@ def optimize(robot: StewartRobot, trajectories: Sequence[str | Trajectory] | Non
              workers: int = 1, executor: str | Executor = Executor.LOCAL,
              scheduler: str | None = None, batch_size: int = 25,
              checkpoint_dir: str | Path | None = None, resume: bool | str | Path = False,
-             pareto: bool = False, report: bool = True, progress: bool = False,
+             pareto: bool = False, objectives: Sequence[str] | None = None, pick: str | None = None,
+             report: bool = True, progress: bool = False,
              callback: Callable[[str, int, dict], None] | None = None,
              evaluator=None, max_hours: float = 24.0) -> OptimizationResult:
-    """Optimize the PWCS of ``robot`` with pymoo's GA (Eq. 26-29) under its feasibility limits.
+    """Design the PWCS (or the whole machine) of ``robot`` with pymoo's GA or NSGA-II
+    (Eq. 26-29) under its feasibility limits.
 
     ``trajectories``: names (standard) / CSV paths / :class:`Trajectory` objects; default
     the critical trajectory (largest |force| without PWCS among the six standard
-    trajectories at ``sample_rate``). ``seed``: the GA's seed (same seed, same result).
-    ``bounds`` ``{key: (lo, hi)}`` and ``choices`` ``{key: [v1, v2, ...]}``: the design
-    variables, dotted description keys of the PWCS (:func:`design_space`; none given:
-    the defaults of :func:`~stewart_pin.design.variables.default_space`, for the constant
-    model Rb, Rp, Fp on Eq. 29's box).
+    trajectories at ``sample_rate``) when every variable is a PWCS key, else all six
+    (:func:`~stewart_pin.design.cost.resolve_trajectories`). ``seed``: the GA's seed
+    (same seed, same result). ``bounds`` ``{key: (lo, hi)}`` and ``choices`` ``{key:
+    [v1, v2, ...]}``: the design variables, any numeric dotted description keys
+    (:func:`design_space`; none given: the defaults of
+    :func:`~stewart_pin.design.variables.default_space`, for the constant model Rb, Rp,
+    Fp on Eq. 29's box); a key outside the PWCS (``geometry.zh``, ...) makes every
+    candidate a whole machine (:mod:`stewart_pin.design.machine`).
+    ``objectives``: one to three names of :data:`~stewart_pin.design.objectives.OBJECTIVES`
+    (default ``("cost",)``; one: GA, two or three: NSGA-II and ``pick``, ``"knee"``
+    (default) or ``"min:NAME"``, chooses the design of the front); ``pareto=True``:
+    ``objectives=PARETO_OBJECTIVES``.
     Constraints (:mod:`stewart_pin.design.constraints`): every limit the description gives
     (``[limits]``, the electric stroke, a gas spring's pressure limits) over home, the six
     standard trajectories and the optimization trajectories; pymoo ranks feasible designs
@@ -263,8 +280,7 @@ def optimize(robot: StewartRobot, trajectories: Sequence[str | Trajectory] | Non
     ``"local"`` (``workers`` > 1: a process pool) or ``"dask"`` (``scheduler`` address,
     or a LocalCluster of ``workers`` processes when None). ``checkpoint_dir``: a
     checkpoint per generation goes there; ``resume``: True (continue from
-    ``checkpoint_dir``) or a folder holding the checkpoint. ``pareto``: also run NSGA-II
-    on (Fmax/F_N, Fave/Fbar_N) with the same population, generations and constraints.
+    ``checkpoint_dir``) or a folder holding the checkpoint.
     ``report``: compute the per-trajectory force statistics of ``result.json`` (six
     standard trajectories, with the optimum PWCS and without any). ``callback(stage,
     generation, record)`` is called after each generation (after its checkpoint is
@@ -311,19 +327,23 @@ def optimize(robot: StewartRobot, trajectories: Sequence[str | Trajectory] | Non
         raise OptimizationError(f"resume: no checkpoint in {resume_dir} "
                                 f"(expected {checkpoint_path(resume_dir, 'ga').name})")
 
+    if pareto and objectives is not None and tuple(objectives) != PARETO_OBJECTIVES:
+        raise OptimizationError(f"pareto: is the objectives {', '.join(PARETO_OBJECTIVES)}; give either "
+                                "pareto or objectives")
+    objectives = check_objectives(PARETO_OBJECTIVES if pareto else objectives or ("cost",), "objectives")
+    multi = len(objectives) > 1
+    if pick is not None or multi:
+        pick = check_pick("knee" if pick is None else pick, objectives, "pick")
+
     params = robot.params
     params.require("pwcs", purpose="optimize (the GA designs the PWCS)")
     sources = trajectory_sources(trajectories)
     space = design_space(params, bounds, choices)
-    slow = [k for k in space.keys if k not in FAST_KEYS]
-    if slow:
-        raise OptimizationError(f"{slow[0]}: the optimizer designs the PWCS keys ({', '.join(FAST_KEYS[:4])}, "
-                                "pwcs.gas.*); other keys (whole-machine co-design) are evaluated by "
-                                "design_cost / stewart-pin cost --set")
-    trajs, ranking = resolve_trajectories(robot, trajectories, float(sample_rate))
+    machine = any(k not in FAST_KEYS for k in space.keys)
+    trajs, ranking = resolve_trajectories(robot, trajectories, float(sample_rate), keys=space.keys)
     processes = 0 if executor is Executor.DASK and scheduler else workers  # on this machine
     check_run(estimate_run(pop_size, generations, sum(t.n_samples for t in trajs), processes, batch_size,
-                           2 if pareto else 1, in_process=executor is Executor.LOCAL and workers == 1),
+                           1, in_process=executor is Executor.LOCAL and workers == 1),
               float(max_hours))
     names = [t.name for t in trajs]
     pose_sets = checked_pose_sets(params, trajs, float(sample_rate))
@@ -333,21 +353,23 @@ def optimize(robot: StewartRobot, trajectories: Sequence[str | Trajectory] | Non
                            for t in ts]
     settings = {
         "robot": params_dict, "trajectories": traj_ids(trajs),
-        "seed": seed, "pop_size": pop_size, "variables": space.to_dict(),
+        "seed": seed, "pop_size": pop_size, "variables": space.to_dict(), "objectives": list(objectives),
         "interpretation": interp.value, "w1": float(w1), "w2": float(w2),
-        "theta_deg": math.degrees(float(params.pwcs.theta)), "batch_size": batch_size, "pareto": bool(pareto),
+        "theta_deg": math.degrees(float(params.pwcs.theta)), "batch_size": batch_size, "machine": machine,
         "checked_poses": [{"name": p.name, "samples": len(p.X)} for p in pose_sets],
     }
     spec = {"key": settings_hash({"robot": params_dict, "trajectories": settings["trajectories"],
-                                  "checked_poses": traj_ids(pose_sets[1:])}),
-            "params": params_dict, "trajectories": trajs, "pose_sets": pose_sets}
-    runner = Runner(spec, (space.keys, F_N, float(w1), float(w2), interp.value), batch_size, executor,
-                    workers, scheduler)
+                                  "checked_poses": traj_ids(pose_sets[1:]), "machine": machine}),
+            "params": params_dict, "trajectories": trajs, "pose_sets": pose_sets, "machine": machine}
+    runner = Runner(spec, (space.keys, objectives, F_N, float(w1), float(w2), interp.value), batch_size,
+                    executor, workers, scheduler)
     constraint_names = enforced_constraints(params)
     n_constr = len(constraint_names)
+    if "margin" in objectives and not n_constr:
+        raise OptimizationError("objectives: margin needs an enforced constraint; this description has none")
     run = {"generations": generations, "sample_rate": float(sample_rate), "trajectories": sources,
            "report": bool(report), "executor": executor.value, "workers": workers, "scheduler": scheduler,
-           "max_hours": float(max_hours)}
+           "max_hours": float(max_hours), "pick": pick}
     if checkpoint_dir is not None:
         checkpoint_dir.mkdir(parents=True, exist_ok=True)
         for stale in checkpoint_dir.glob(".checkpoint_*.pkl.*"):  # a write cut by SIGKILL
@@ -356,73 +378,84 @@ def optimize(robot: StewartRobot, trajectories: Sequence[str | Trajectory] | Non
     def physical(x) -> list[float]:
         return [float(v) for v in space.design(x).values()]
 
+    def reported(F) -> np.ndarray:  # the objectives as reported (a maximized one: its value)
+        return to_minimize(objectives, np.atleast_2d(F))
+
     def ga_record(alg) -> dict:
         best = alg.opt[0]
-        F = alg.pop.get("F")[:, 0]
+        F = reported(alg.pop.get("F"))[:, 0]
         feasible = alg.pop.get("feas")
-        return {"n_eval": int(alg.evaluator.n_eval), "best": float(best.F[0]),
+        return {"n_eval": int(alg.evaluator.n_eval), "best": float(reported(best.F)[0, 0]),
                 "mean": float(np.mean(F[feasible])) if feasible.any() else None, "x": physical(best.X),
                 "feasible": int(feasible.sum())}
 
     def nsga_record(alg) -> dict:
         Fo = alg.opt.get("F")
-        ws = w1 * Fo[:, 0] + w2 * Fo[:, 1]
-        return {"n_eval": int(alg.evaluator.n_eval), "best": float(ws.min()), "front_size": int(len(Fo))}
+        best = reported(Fo.min(axis=0))[0]
+        return {"n_eval": int(alg.evaluator.n_eval), "best": [float(v) for v in best], "front_size": int(len(Fo)),
+                "feasible": int(alg.opt.get("feas").sum())}
 
     t_setup = time.perf_counter() - t_start
     try:
         runner.start(evaluator if (executor is Executor.LOCAL and workers == 1) else None)
         t0 = time.perf_counter()
-        problem = PwcsProblem(space, 1, n_constr, runner)
-        ga, history = _run_stage("ga", lambda: GA(pop_size=pop_size, eliminate_duplicates=True), problem,
-                                 generations, settings, checkpoint_dir, resume_dir, progress, callback,
-                                 ga_record, run)
+        problem = DesignProblem(space, len(objectives), n_constr, runner)
+        factory = (lambda: NSGA2(pop_size=pop_size)) if multi else \
+            (lambda: GA(pop_size=pop_size, eliminate_duplicates=True))
+        alg, history = _run_stage("ga", factory, problem, generations, settings, checkpoint_dir, resume_dir,
+                                  progress, callback, nsga_record if multi else ga_record, run, objectives)
         t_ga = time.perf_counter() - t0
-        best = ga.opt[0]
-        if not best.feas:
-            g = runner(np.array([physical(best.X)]))[0, 3:]
+        opt = alg.opt
+        feasible = opt.get("feas")
+        if not feasible.any():
+            g = runner(np.array([physical(opt[0].X)]))[0, len(objectives):]
             k = int(np.argmax(g))
             raise OptimizationError(f"no feasible design found in {generations} generations: the least "
                                     f"infeasible violates {constraint_names[k]} (G = {g[k]:.3g}); "
                                     "widen the bounds or relax the limit")
         front = None
-        if pareto:
-            t0 = time.perf_counter()
-            problem2 = PwcsProblem(space, 2, n_constr, runner)
-            nsga, phist = _run_stage("pareto", lambda: NSGA2(pop_size=pop_size), problem2, generations,
-                                     settings, checkpoint_dir, resume_dir, progress, callback, nsga_record,
-                                     run)
-            Xf, Ff = nsga.opt.get("X"), nsga.opt.get("F")
-            Xf = np.array([physical(x) for x in Xf])
-            order = np.lexsort([Ff[:, 1], Ff[:, 0]])
-            front = (Xf[order], Ff[order], phist, time.perf_counter() - t0)
-        x = np.array(physical(best.X))
-        obj = runner(x[None])[0]
+        if multi:
+            Ff = opt.get("F")[feasible]
+            Xf = np.array([physical(x) for x in opt.get("X")[feasible]])
+            order = np.lexsort(Ff.T[::-1])
+            Xf, Ff = Xf[order], Ff[order]
+            k = pick_index(pick, objectives, Ff)
+            front = Front(objectives, Xf, reported(Ff), np.ones(len(Ff), dtype=bool), pick, k, space.keys)
+            x = Xf[k]
+        else:
+            x = np.array(physical(opt[0].X))
     finally:
         runner.close()
     design = dict(zip(space.keys, map(float, x)))
     opt_params = design_params(params, design)
     local_ev = evaluator or runner.local_evaluator or build_evaluator(spec)
-    forces = [f[0] for f in local_ev.forces.electric_forces({k: [v] for k, v in design.items()})]
+    forces, speeds = _forces_of(local_ev, design)
     terms = cost_terms(forces, F_N, w1, w2, interp, names=names)
     constraints, parts = _verify(opt_params, pose_sets)
-    pareto_front = None
-    if front is not None:
-        Xf, Ff, phist, elapsed = front
-        pareto_front = ParetoFront(Xf, Ff, w1 * Ff[:, 0] + w2 * Ff[:, 1], phist,
-                                   {**design, "fmax_ratio": terms.fmax_ratio,
-                                    "fave_ratio": terms.fave_ratio, "cost": terms.cost}, elapsed, space.keys)
+    values = objective_values(list(OBJECTIVES), [f[None] for f in forces], [v[None] for v in speeds], trajs,
+                              F_N, w1, w2, interp.value, constraint_g(constraints)[None])[0]
     run_settings = {**{k: v for k, v in settings.items() if k != "robot"},
                     "generations": generations, "sample_rate": float(sample_rate),
-                    "executor": executor.value, "workers": workers, "scheduler": scheduler,
+                    "executor": executor.value, "workers": workers, "scheduler": scheduler, "pick": pick,
                     "settings_hash": settings_hash(settings)}
     reference = reference_forces(opt_params, float(sample_rate)) if report and params.workspace else None
     timing = {"setup_s": t_setup, "ga_s": t_ga, "evaluations": runner.n_evaluated,
               "evaluation_s": runner.eval_time, "elapsed_s": time.perf_counter() - t_start}
-    return OptimizationResult(x, obj[:1].copy(), terms, opt_params, names, ranking, history, run_settings,
-                              software_versions("scipy", "pymoo", "dill"), timing, reference, pareto_front,
+    return OptimizationResult(x, np.array([terms.cost]), terms, opt_params, names, ranking, history, run_settings,
+                              software_versions("scipy", "pymoo", "dill"), timing, reference, front,
                               keys=space.keys, variables=space.to_dict(), constraints=constraints,
-                              part_list=parts)
+                              part_list=parts, objective_names=objectives,
+                              objectives=dict(zip(OBJECTIVES, map(float, values))))
+
+
+def _forces_of(ev, design: Mapping[str, float]) -> tuple[list[np.ndarray], list[np.ndarray]]:
+    """Per trajectory the electric forces and leg speeds (N, 6) of one design, by the
+    evaluator the optimizer used."""
+    if ev.machine:
+        pop = ev.forces.population([design])
+        return [f[0] for f in pop.forces], [v[0] for v in pop.speeds]
+    forces = [f[0] for f in ev.forces.electric_forces({k: [v] for k, v in design.items()})]
+    return forces, ev.forces.electric_speeds()
 
 
 def _verify(params: RobotParams, pose_sets: list) -> tuple[list[dict], dict]:
@@ -494,5 +527,6 @@ def resume_optimize(folder: str | Path, *, generations: int | None = None,
                     sample_rate=rec.run["sample_rate"],
                     workers=rec.run["workers"] if workers is None else workers, executor=executor,
                     scheduler=scheduler, batch_size=s["batch_size"], checkpoint_dir=rec.folder, resume=True,
-                    pareto=s["pareto"], report=rec.run["report"], progress=progress, callback=callback,
+                    objectives=s["objectives"], pick=rec.run["pick"], report=rec.run["report"],
+                    progress=progress, callback=callback,
                     max_hours=rec.run["max_hours"] if max_hours is None else max_hours)

@@ -4,12 +4,15 @@ A **design variable** is a dotted key of the description (``docs/config.md``), e
 ``pwcs.rb``, ``pwcs.rp``, ``pwcs.force``, ``pwcs.gas.pressure``, ``pwcs.gas.volume``,
 ``pwcs.gas.bore`` (or, for whole-machine co-design, any numeric key such as
 ``geometry.zh``), with either a box ``(lo, hi)`` (continuous) or a tuple of discrete
-``choices`` (e.g. :data:`ISO_15552_BORES`). A :class:`DesignSpace` is an ordered tuple of
+``choices`` (e.g. :data:`ISO_15552_BORES`); a key whose value is not a number (a
+string, a boolean, a list) is refused. A :class:`DesignSpace` is an ordered tuple of
 variables; a design is one value per variable, ``{key: value}`` (the ``best`` of
 ``result.json``). **Applying a design** is editing the description dict at those keys
 and re-validating it (:func:`design_params`, :meth:`stewart_pin.params.RobotParams.with_values`):
 that works for any key; the optimizer evaluates the PWCS keys (:data:`FAST_KEYS`) on its
-cached fast path (:mod:`stewart_pin.design.evaluator`) without rebuilding the model.
+cached fast path (:mod:`stewart_pin.design.evaluator`) without rebuilding the model, and
+any other key (whole-machine co-design) candidate by candidate
+(:mod:`stewart_pin.design.machine`).
 
 The genetic algorithm works on a real vector ``u``: a continuous variable is its value;
 a discrete one is the index of its choice (``u in [-0.5, n - 0.5]``, rounded:
@@ -246,11 +249,25 @@ def design_space(params: RobotParams, bounds: Mapping[str, Sequence[float]] | No
     space = DesignSpace(tuple(given)) if given else default_space(params)
     for var in space.variables:
         kind = "choices" if var.discrete else "bounds"
+        current = _raw_value(params.raw, var.key)
+        if isinstance(current, (bool, str, list, dict)):
+            raise OptimizationError(f"{kind}.{var.key}: not a numeric key of the description (its value is "
+                                    f"{current!r}); a design variable is a number")
         for value in var.values:
             _check_design(params, {var.key: value}, f"{kind}.{var.key}: {value:g}")
     for end, pick in (("lower", 0), ("upper", -1)):
         _check_design(params, {v.key: v.values[pick] for v in space.variables}, f"bounds: the {end} corner")
     return space
+
+
+def _raw_value(raw: Mapping[str, Any], key: str) -> Any:
+    """The description's raw value at a dotted key (None when not given)."""
+    value: Any = raw
+    for part in key.split("."):
+        if not isinstance(value, Mapping) or part not in value:
+            return None
+        value = value[part]
+    return value
 
 
 def _check_design(params: RobotParams, design: Mapping[str, float], where: str) -> None:
