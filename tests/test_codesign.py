@@ -96,6 +96,23 @@ def test_machine_constraints_agree_with_the_full_check(robot, trajs):
             else:
                 assert values[i, k] == pytest.approx(c.value, rel=1e-9, abs=1e-12), (i, name)
     assert seen == {True, False}  # both cases were exercised
+    # with tolerance 0 the smallest normalized margin is exact (branch and bound)
+    exact = MachineConstraints(robot.params, sets, tolerance=0.0)
+    margin = -exact.G(exact.batch(pop.machines)).max(axis=1)
+    ref = [-constraint_g(constraint_report(params, sets)).max() for params, _ in pop.machines]
+    assert np.allclose(margin, ref, rtol=1e-9, atol=1e-12) and np.all(-G.max(axis=1) <= np.array(ref) + 1e-12)
+
+
+def test_pwcs_margin_is_exact_with_tolerance_zero(robot, trajs):
+    from stewart_pin.design.constraints import ConstraintEvaluator
+
+    sets = checked_pose_sets(robot.params, trajs, RATE)
+    keys = ("pwcs.rb", "pwcs.rp", "pwcs.force")
+    X = np.array([[1.3, 0.6, 10500.0], [1.65, 1.25, 14000.0], [1.2, 1.35, 12000.0]])
+    cand = PwcsEvaluator(robot, trajs).candidates(dict(zip(keys, X.T)))
+    margin = -ConstraintEvaluator(robot.params, sets, tolerance=0.0).G(cand).max(axis=1)
+    ref = [-constraint_g(constraint_report(design_params(robot.params, dict(zip(keys, x))), sets)).max() for x in X]
+    assert np.allclose(margin, ref, rtol=1e-9, atol=1e-12)
 
 
 def test_invalid_machines_are_infeasible_and_finite(robot, trajs):
@@ -176,8 +193,8 @@ def test_two_objective_codesign_front_is_non_dominated_and_feasible(robot):
     for i in range(len(F)):
         assert not np.any(np.all(F <= F[i], axis=1) & np.any(F < F[i], axis=1))
     assert fr.picked == int(np.argmax(fr.F[:, 1])) and res.best == dict(zip(fr.keys, fr.X[fr.picked]))
-    assert res.objectives["peak"] == pytest.approx(fr.F[fr.picked, 0], rel=1e-9)
-    assert res.objectives["margin"] >= fr.F[fr.picked, 1] - 1e-12  # the front's: a certified lower bound
+    for j, name in enumerate(fr.objectives):  # margin too: exact (branch and bound) == the full check
+        assert res.objectives[name] == pytest.approx(fr.F[fr.picked, j], rel=1e-9), name
     rows = constraint_report(res.params, checked_pose_sets(res.params, [], RATE))
     assert all(c["ok"] for c in rows if c["enforced"]) and np.all(constraint_g(rows) <= 0)
 

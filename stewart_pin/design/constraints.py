@@ -306,11 +306,14 @@ class _BlockBounds:
     ``per`` designed legs each (flat leg ``per m + slot``): ``legs`` (``base_joints`` in
     the frame of ``motion.P``, ``platform_joints``, ``min_length``, ``max_length``),
     ``home_directions``, ``shapes`` (:func:`~stewart_pin.geometry.body_shapes` columns),
-    ``law`` (the gas legs, :meth:`gas_index`) and :meth:`tank_volumes`."""
+    ``law`` (the gas legs, :meth:`gas_index`) and :meth:`tank_volumes`. ``tolerance``
+    (None, or >= 0 in units of the scales): the smallest normalized margin is also
+    resolved to within it (:meth:`values`; 0: exact, for the ``margin`` objective)."""
 
     names: tuple[str, ...]
     levels: list[_Level]
     motion: _Motion
+    tolerance: float | None = None
 
     def _setup(self, params: RobotParams) -> None:
         fm = feasibility_model(params, pwcs=True)
@@ -325,8 +328,11 @@ class _BlockBounds:
         return value - self.limits[k] if self.lower[k] else self.limits[k] - value
 
     def _crosses(self, k: int, bound: np.ndarray, m: np.ndarray) -> np.ndarray:
-        """Where ``bound`` of items of candidates ``m`` could cross constraint ``k``'s limit."""
-        limit = self._lim[m, k]
+        """Where ``bound`` of items of candidates ``m`` could cross constraint ``k``'s
+        threshold: its limit or, with ``tolerance``, the value at which its normalized
+        margin is the smallest one found at the representatives less the tolerance
+        (:meth:`values`)."""
+        limit = self._thr[m, k]
         tol = 1e-9 * np.maximum(1.0, np.abs(limit))
         return bound < limit + tol if self.lower[k] else bound > limit - tol
 
@@ -357,14 +363,16 @@ class _BlockBounds:
         law = _law_view(cand.law, cand.gas_index(leg))
         return pressure_values(law, length - ds if name == "gas_pressure_max" else length + ds)
 
-    def _per_leg(self, cand, k: int, slots: np.ndarray) -> np.ndarray:
-        """(M,) worst bound of per-leg constraint ``k`` over the designed legs ``slots``."""
+    def _per_leg(self, cand, k: int, slots: np.ndarray, reps: bool = False) -> np.ndarray:
+        """(M,) worst bound of per-leg constraint ``k`` over the designed legs ``slots``
+        (``reps``: the worst exact value at the top level's representatives)."""
         name, top, M = self.names[k], self.levels[0], cand.n
         Nb = len(top.rep)
         b0, m0, j0 = (g.ravel() for g in np.meshgrid(np.arange(Nb), np.arange(M), slots, indexing="ij"))
         leg0 = cand.per * m0 + j0
         fn = lambda lv, b, m, leg: self._leg_bound(cand, name, leg, *self._legs_at(cand, lv, b, leg))  # noqa: E731
-        bound = self._refine(k, 0, b0, fn(top, b0, m0, leg0), fn, m0, leg0)
+        bound = fn(self.levels[-1], top.rep[b0], m0, leg0) if reps else \
+            self._refine(k, 0, b0, fn(top, b0, m0, leg0), fn, m0, leg0)
         reduce = np.min if self.lower[k] else np.max
         return reduce(bound.reshape(Nb, M, len(slots)), axis=(0, 2))
 
@@ -412,7 +420,7 @@ class _BlockBounds:
             bound[flagged] = worst.min(axis=1) if self.lower[k] else worst.max(axis=1)
         return bound
 
-    def _clearance(self, cand, k: int) -> np.ndarray:
+    def _clearance(self, cand, k: int, reps: bool = False) -> np.ndarray:
         """Per candidate (M,) smallest clearance of the pairs of constraint ``k``'s kind:
         at the top level the two legs' whole axes (one bound for the four body pairs),
         where that could cross the limit the four body pairs, and each body pair that
@@ -421,6 +429,10 @@ class _BlockBounds:
         top, M = self.levels[0], cand.n
         Nb, Q = len(top.rep), len(spec[1])
         b, m, q = (g.ravel() for g in np.meshgrid(np.arange(Nb), np.arange(M), np.arange(Q), indexing="ij"))
+        if reps:
+            (ui, ni, li, si, _), (uj, nj, lj, sj, _) = self._pair_legs(cand, spec, self.levels[-1], top.rep[b], m, q)
+            d = _body_distances(ui, ni, li, si, uj, nj, lj, sj).reshape(-1, 4).min(axis=1)
+            return d.reshape(Nb, M, Q).min(axis=(0, 2))
         (ui, ni, li, si, mi), (uj, nj, lj, sj, mj) = self._pair_legs(cand, spec, top, b, m, q)
         bound = _axis_bound(ui, ni, li, si, mi.max(axis=-1), uj, nj, lj, sj, mj.max(axis=-1))
         near = np.nonzero(self._crosses(k, bound, m))[0]
@@ -437,9 +449,21 @@ class _BlockBounds:
 
     def values(self, cand) -> np.ndarray:
         """(M, C) the worst value of each constraint per candidate: exact for a violated
-        constraint, a bound on the safe side otherwise
-        (module docstring)."""
+        constraint, a bound on the safe side otherwise (module docstring).
+
+        With ``tolerance`` (in units of the constraints' scales, :data:`SCALES`) the
+        smallest normalized margin ``min_c margin_c / scale_c`` of the result is also
+        within ``tolerance`` of the exact one (a branch and bound): the smallest
+        normalized margin ``U`` at the top level's representatives (exact sample values)
+        is found first, and every block whose bound could give a normalized margin below
+        ``U - tolerance`` is refined, of whichever constraint."""
         self._lim = self.limits_of(cand)
+        self._thr = self._lim.copy()
+        if self.tolerance is not None:
+            reps = np.column_stack([self._worst(cand, k, name, reps=True) for k, name in enumerate(self.names)])
+            margin = np.where(self.lower, reps - self._lim, self._lim - reps) / self.scales
+            u = (margin.min(axis=1) - self.tolerance)[:, None] * self.scales
+            self._thr = np.where(self.lower, np.maximum(self._lim, self._lim + u), np.minimum(self._lim, self._lim - u))
         out = np.empty((cand.n, len(self.names)))
         for k, name in enumerate(self.names):
             out[:, k] = self._worst(cand, k, name)
@@ -458,15 +482,16 @@ class ConstraintEvaluator(_BlockBounds):
     """The constraint values of many PWCS candidates (:class:`~stewart_pin.design.evaluator.Candidates`)
     over fixed pose sets (see the module docstring). ``params``: the description (its
     PWCS gives the pneumatic legs' bodies, layout angles and model); ``pose_sets``:
-    ``name``, ``X`` (N, 6), ``times`` each.
+    ``name``, ``X`` (N, 6), ``times`` each; ``tolerance``: see :class:`_BlockBounds`.
 
     ``names``, ``limits``, ``units``, ``lower`` describe the enforced
     constraints in order; :meth:`G` gives ``(M, C)``. Raises OptimizationError when a
     constraint that no PWCS changes is violated (nothing the optimizer could fix)."""
 
-    def __init__(self, params: RobotParams, pose_sets: Sequence[Poses], block_duration: float = BLOCK_DURATION):
+    def __init__(self, params: RobotParams, pose_sets: Sequence[Poses], block_duration: float = BLOCK_DURATION,
+                 tolerance: float | None = None):
         self._setup(params)
-        self.params = params
+        self.params, self.tolerance = params, tolerance
         fm = feasibility_model(params, pwcs=True)
         X = np.concatenate([np.asarray(ps.X, dtype=float).reshape(-1, 6) for ps in pose_sets])
         self.n_poses = len(X)
@@ -505,14 +530,14 @@ class ConstraintEvaluator(_BlockBounds):
                 lim[:, k] = cand.values[CONSTRAINTS[name].key]
         return lim
 
-    def _worst(self, cand: Candidates, k: int, name: str) -> np.ndarray:
+    def _worst(self, cand: Candidates, k: int, name: str, reps: bool = False) -> np.ndarray:
         if name in _PER_LEG:
-            worst = self._per_leg(cand, k, np.arange(3))
+            worst = self._per_leg(cand, k, np.arange(3), reps)
             if name in self.electric:
                 worst = np.maximum(worst, self.electric[name])
             return worst
         if name in self._pairs:
-            return self._clearance(cand, k)
+            return self._clearance(cand, k, reps)
         if name == "gas_tank_volume":
             return cand.tank_volumes()
         return np.full(cand.n, self.electric[name])
@@ -527,11 +552,13 @@ class MachineConstraints(_BlockBounds):
     (R s'_i x n_i) / Lc]`` change by at most ``dn_i`` and ``|s'_i| (dR + dn_i) / Lc``),
     ``cond <= (s_max + delta) / (s_min - delta)`` (inf when ``s_min <= delta``). The
     platform motion bounds of the blocks do not depend on the candidate: computed once.
-    ``params``: the base description (which constraints are enforced)."""
+    ``params``: the base description (which constraints are enforced); ``tolerance``:
+    see :class:`_BlockBounds`."""
 
-    def __init__(self, params: RobotParams, pose_sets: Sequence[Poses], block_duration: float = BLOCK_DURATION):
+    def __init__(self, params: RobotParams, pose_sets: Sequence[Poses], block_duration: float = BLOCK_DURATION,
+                 tolerance: float | None = None):
         self._setup(params)
-        self.params = params
+        self.params, self.tolerance = params, tolerance
         X = np.concatenate([np.asarray(ps.X, dtype=float).reshape(-1, 6) for ps in pose_sets])
         self.n_poses = len(X)
         # platform positions without zh: each candidate's base joints are lowered by its own zh
@@ -547,15 +574,15 @@ class MachineConstraints(_BlockBounds):
     def limits_of(self, cand: "MachineBatch") -> np.ndarray:
         return cand.limits
 
-    def _worst(self, cand: "MachineBatch", k: int, name: str) -> np.ndarray:
+    def _worst(self, cand: "MachineBatch", k: int, name: str, reps: bool = False) -> np.ndarray:
         slots = {"stroke": np.arange(6), "ujoint_angle": np.arange(9), "spherical_angle": np.arange(9)}
         if name in _PER_LEG or name in slots:
-            return self._per_leg(cand, k, slots.get(name, np.arange(6, 9)))
+            return self._per_leg(cand, k, slots.get(name, np.arange(6, 9)), reps)
         if name in self._pairs:
-            return self._clearance(cand, k)
+            return self._clearance(cand, k, reps)
         if name == "gas_tank_volume":
             return cand.tank_volumes()
-        return self._condition(cand, k)
+        return self._condition(cand, k, reps)
 
     def _cond_bound(self, cand: "MachineBatch", lv: _Level, b, m) -> np.ndarray:
         """Bound (I,) of the condition number over blocks ``b`` of candidates ``m`` (class docstring)."""
@@ -572,12 +599,12 @@ class MachineConstraints(_BlockBounds):
             cond = (sv[:, 0] + delta) / (sv[:, -1] - delta)
         return np.where((sv[:, -1] > delta) & np.isfinite(cond), cond, np.inf)
 
-    def _condition(self, cand: "MachineBatch", k: int) -> np.ndarray:
+    def _condition(self, cand: "MachineBatch", k: int, reps: bool = False) -> np.ndarray:
         top, M = self.levels[0], cand.n
         Nb = len(top.rep)
         b0, m0 = (g.ravel() for g in np.meshgrid(np.arange(Nb), np.arange(M), indexing="ij"))
         fn = lambda lv, b, m: self._cond_bound(cand, lv, b, m)  # noqa: E731
-        bound = self._refine(k, 0, b0, fn(top, b0, m0), fn, m0)
+        bound = fn(self.levels[-1], top.rep[b0], m0) if reps else self._refine(k, 0, b0, fn(top, b0, m0), fn, m0)
         return bound.reshape(Nb, M).max(axis=0)
 
     def batch(self, machines: Sequence[tuple[RobotParams, Mechanism]]) -> "MachineBatch":

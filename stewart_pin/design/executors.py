@@ -75,14 +75,16 @@ class CandidateEvaluator:
 
 def build_evaluator(spec: Mapping[str, Any]) -> CandidateEvaluator:
     """A new evaluator of the spec's robot description along its trajectories and pose
-    sets: whole machines when ``spec["machine"]``, else the PWCS fast path."""
+    sets: whole machines when ``spec["machine"]``, else the PWCS fast path; with
+    ``spec["margin"]`` (the ``margin`` objective) the smallest normalized margin exact."""
+    tolerance = 0.0 if spec.get("margin") else None
     if spec.get("machine"):
         params = load_params(spec["params"])
         return CandidateEvaluator(MachineEvaluator(params, spec["trajectories"]),
-                                  MachineConstraints(params, spec["pose_sets"]))
+                                  MachineConstraints(params, spec["pose_sets"], tolerance=tolerance))
     robot = load(spec["params"])
     return CandidateEvaluator(PwcsEvaluator(robot, spec["trajectories"]),
-                              ConstraintEvaluator(robot.params, spec["pose_sets"]))
+                              ConstraintEvaluator(robot.params, spec["pose_sets"], tolerance=tolerance))
 
 
 def _cached_evaluator(spec: Mapping[str, Any]):

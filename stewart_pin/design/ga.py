@@ -84,7 +84,7 @@ class Front:
 
     ``objectives``: their names; ``X`` (K, n_var): designs (the values of ``keys``);
     ``F`` (K, n): objective values as reported (a maximized one, ``margin``: larger is
-    better; there a certified lower bound from the block bounds); ``feasible`` (K,);
+    better); ``feasible`` (K,);
     ``pick``: the rule (``knee`` or ``min:NAME``) and ``picked`` the index it chose.
     """
 
@@ -359,8 +359,10 @@ def optimize(robot: StewartRobot, trajectories: Sequence[str | Trajectory] | Non
         "checked_poses": [{"name": p.name, "samples": len(p.X)} for p in pose_sets],
     }
     spec = {"key": settings_hash({"robot": params_dict, "trajectories": settings["trajectories"],
-                                  "checked_poses": traj_ids(pose_sets[1:]), "machine": machine}),
-            "params": params_dict, "trajectories": trajs, "pose_sets": pose_sets, "machine": machine}
+                                  "checked_poses": traj_ids(pose_sets[1:]), "machine": machine,
+                                  "margin": "margin" in objectives}),
+            "params": params_dict, "trajectories": trajs, "pose_sets": pose_sets, "machine": machine,
+            "margin": "margin" in objectives}
     runner = Runner(spec, (space.keys, objectives, F_N, float(w1), float(w2), interp.value), batch_size,
                     executor, workers, scheduler)
     constraint_names = enforced_constraints(params)

@@ -15,8 +15,10 @@ candidates; the worst trajectory counts (max over trajectories):
   trajectory's acceleration jumps), J;
 - ``margin``: the smallest normalized feasibility margin ``min_c margin_c / scale_c``
   (scales :data:`~stewart_pin.design.constraints.SCALES`: 1 cm, 1 deg, 1 bar, ...),
-  MAXIMIZED (> 0: feasible). In the optimizer it comes from the block bounds (a
-  certified lower bound of the true margin); the chosen design's is from the full check;
+  MAXIMIZED (> 0: feasible), over the poses the constraints hold on (those of
+  ``stewart-pin check``): in the optimizer exact, by a branch and bound over the block
+  bounds (:meth:`~stewart_pin.design.constraints.MachineConstraints.values` with
+  ``tolerance=0``), the same number as the full check gives;
 - ``fmax_ratio``, ``fave_ratio``: Eq. 27-28's ``Fmax/F_N`` and ``Fave/Fbar_N`` (the two
   ratios of the Pareto study, ``--pareto``).
 
