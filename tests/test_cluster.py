@@ -1,9 +1,12 @@
 """The Dask executor on a real cluster: a `dask scheduler` and `dask worker` processes on
 127.0.0.1 (started and stopped here, bounded in time), the same result as the local
-executor; a worker killed mid-generation does not change the result."""
+executor, for the PWCS design and for a whole-machine co-design (geometry + PWCS keys, two
+objectives: the same result.json); a worker killed mid-generation does not change the
+result."""
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import signal
@@ -18,8 +21,12 @@ import pytest
 distributed = pytest.importorskip("dask.distributed")
 
 from stewart_pin import load, optimize  # noqa: E402
+from stewart_pin.design import write_result  # noqa: E402
 
 RUN = dict(sample_rate=100.0, pop_size=16, generations=8, report=False, batch_size=4)
+CODESIGN = dict(sample_rate=25.0, pop_size=8, generations=4, report=False, batch_size=2,
+                bounds={"geometry.zh": (2.15, 2.3), "geometry.rb": (1.8, 1.95), "pwcs.rb": (1.2, 1.7),
+                        "pwcs.force": (1e4, 1.5e4)}, objectives=("cost", "margin"))
 DASK = Path(sys.executable).with_name("dask")
 
 
@@ -80,24 +87,53 @@ def local_result():
     return optimize(load(), ["roll"], seed=5, **RUN)
 
 
+@pytest.fixture(scope="module")
+def local_codesign():
+    return optimize(load(), seed=1, **CODESIGN)
+
+
+def _document(res, folder: Path) -> dict:
+    """result.json of ``res`` without what depends on where it ran (timing, executor)."""
+    write_result(res, folder)
+    doc = json.loads((folder / "result.json").read_text())
+    doc.pop("timing")
+    for key in ("executor", "scheduler", "workers"):
+        doc["settings"].pop(key)
+    return doc
+
+
 def test_real_cluster_gives_the_local_result(cluster, local_result):
     address, _ = cluster
     res = optimize(load(), ["roll"], seed=5, executor="dask", scheduler=address, **RUN)
     assert res.best == local_result.best and res.history == local_result.history
 
 
-def test_a_worker_killed_mid_generation_does_not_change_the_result(cluster, local_result):
+def test_real_cluster_codesign_gives_the_local_result_json(cluster, local_codesign, tmp_path):
+    address, _ = cluster
+    res = optimize(load(), seed=1, executor="dask", scheduler=address, **CODESIGN)
+    doc, local = _document(res, tmp_path / "dask"), _document(local_codesign, tmp_path / "local")
+    assert doc["settings"]["machine"] is True and len(doc["optimization_trajectories"]) == 6
+    assert doc == local  # the design, the objectives, the front, the history: the same numbers
+
+
+@pytest.mark.parametrize("case", ["pwcs", "codesign"])
+def test_a_worker_killed_mid_generation_does_not_change_the_result(cluster, local_result, local_codesign, case):
     address, client = cluster
     pids = list(client.run(os.getpid).values())  # the worker processes, not their nannies
     assert len(pids) == 2
     killed = []
 
     def kill_one(stage, generation, record):
-        if generation == 3 and not killed:
+        if generation == 2 and not killed:
             os.kill(pids[0], signal.SIGKILL)  # the nanny starts a new worker
             killed.append(pids[0])
 
-    res = optimize(load(), ["roll"], seed=5, executor="dask", scheduler=address, callback=kill_one, **RUN)
+    if case == "pwcs":
+        res, ref = optimize(load(), ["roll"], seed=5, executor="dask", scheduler=address, callback=kill_one,
+                            **RUN), local_result
+    else:
+        res, ref = optimize(load(), seed=1, executor="dask", scheduler=address, callback=kill_one,
+                            **CODESIGN), local_codesign
     assert killed
-    assert res.best == local_result.best and res.history == local_result.history
+    assert res.best == ref.best and res.history == ref.history and res.objectives == ref.objectives
     client.wait_for_workers(2, timeout=60)  # the cluster recovered its two workers

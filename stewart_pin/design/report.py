@@ -99,7 +99,7 @@ def plot_parallel(result: OptimizationResult, path: str | Path) -> Path:
     for var, x in zip(result.variables, fr.X.T):
         lo, hi = var["bounds"] if "bounds" in var else (min(var["choices"]), max(var["choices"]))
         cols.append((x - lo) / (hi - lo) if hi > lo else np.zeros_like(x))
-        labels.append(f"{var['key']}\n[{lo:.4g}, {hi:.4g}]")
+        labels.append(f"{var['key']}\n[{lo:.4g}, {hi:.4g}] {var['unit']}".rstrip())
     for name, f in zip(fr.objectives, fr.F.T):
         lo, hi = f.min(), f.max()
         cols.append((f - lo) / (hi - lo) if hi > lo else np.zeros_like(f))
@@ -107,14 +107,14 @@ def plot_parallel(result: OptimizationResult, path: str | Path) -> Path:
     Y = np.column_stack(cols)
     first = fr.F[:, 0]
     colour = (first - first.min()) / (np.ptp(first) or 1.0)
-    fig, ax = plt.subplots(figsize=(max(7.0, 1.3 * Y.shape[1]), 4.5))
+    fig, ax = plt.subplots(figsize=(max(7.0, 1.4 * Y.shape[1]), 5.0))
     cmap = plt.get_cmap("viridis")
     for r, c in zip(Y, colour):
         ax.plot(range(Y.shape[1]), r, "-", lw=0.8, alpha=0.6, color=cmap(c))
     ax.plot(range(Y.shape[1]), Y[fr.picked], "-", lw=2.5, color="C3", label=f"chosen ({fr.pick})")
     ax.axvline(len(result.variables) - 0.5, color="k", lw=0.8, ls=":")
     ax.set_xticks(range(Y.shape[1]))
-    ax.set_xticklabels(labels, fontsize=7)
+    ax.set_xticklabels(labels, fontsize=7, rotation=25, ha="right")
     ax.set_ylabel("scaled to the box (variables) / the front (objectives)")
     ax.set_ylim(-0.05, 1.05)
     ax.grid(True, axis="x", alpha=0.3)

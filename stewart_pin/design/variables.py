@@ -64,7 +64,10 @@ UNITS = {"pwcs.rb": "m", "pwcs.rp": "m", "pwcs.theta_deg": "deg", "pwcs.force": 
          "pwcs.gas.ambient_pressure": "Pa", "pwcs.gas.max_pressure": "Pa", "pwcs.gas.min_pressure": "Pa",
          "pwcs.gas.coulomb_friction": "N", "pwcs.gas.breakaway_friction": "N",
          "pwcs.gas.stribeck_velocity": "m/s", "pwcs.gas.viscous_friction": "N s/m",
-         "pwcs.gas.friction_smoothing": "m/s", "pwcs.gas.polytropic_index": "-"}
+         "pwcs.gas.friction_smoothing": "m/s", "pwcs.gas.polytropic_index": "-",
+         **{f"geometry.{k}": "m" for k in ("rb", "db", "rp", "dp", "zh", "stroke", "dead_length")},
+         "pwcs.stroke": "m", "pwcs.dead_length": "m", "legs.cylinder_mass": "kg", "legs.piston_mass": "kg",
+         "legs.cylinder_com": "m", "legs.piston_com": "m"}
 """Units of the known keys (for messages and reports); other keys are SI as documented."""
 
 
