@@ -9,7 +9,11 @@ batches of B candidates::
 
     memory = P x INDIVIDUAL_BYTES + P^2 x PAIR_BYTES                (pymoo, this process)
            + E x (WORKER_BYTES + S x EVALUATOR_SAMPLE_BYTES + B x S x CANDIDATE_SAMPLE_BYTES)
-    time   = stages x G x (P x S x CANDIDATE_SAMPLE_SECONDS / E + P^2 x PAIR_SECONDS)
+    time   = G x (P x S x CANDIDATE_SAMPLE_SECONDS / E + P^2 x PAIR_SECONDS)
+
+(``MACHINE_SAMPLE_SECONDS`` in place of ``CANDIDATE_SAMPLE_SECONDS`` for a whole-machine
+co-design, where every candidate is its own machine: its description validated, its
+inverse dynamics and all nine legs' constraints.)
 
 P^2: pymoo's duplicate elimination compares every offspring with every member of the
 population (a distance matrix per generation); it is what makes a huge population
@@ -26,7 +30,7 @@ from ..errors import OptimizationError
 from ..resources import available_memory, format_bytes
 
 __all__ = ["INDIVIDUAL_BYTES", "PAIR_BYTES", "PAIR_SECONDS", "WORKER_BYTES", "EVALUATOR_SAMPLE_BYTES",
-           "CANDIDATE_SAMPLE_BYTES", "CANDIDATE_SAMPLE_SECONDS", "RunEstimate", "estimate_run",
+           "CANDIDATE_SAMPLE_BYTES", "CANDIDATE_SAMPLE_SECONDS", "MACHINE_SAMPLE_SECONDS", "RunEstimate", "estimate_run",
            "check_run"]
 
 INDIVIDUAL_BYTES = 3000  # measured 2.6 kB per candidate (population + offspring objects)
@@ -36,6 +40,7 @@ WORKER_BYTES = 100e6  # measured ~60 MB of its own per forked worker with its ev
 EVALUATOR_SAMPLE_BYTES = 5000  # measured 4.1-4.6 kB per sample (peak while it is built)
 CANDIDATE_SAMPLE_BYTES = 200  # measured 115-173 B per candidate and sample (a batch)
 CANDIDATE_SAMPLE_SECONDS = 1e-6  # measured 0.8 us per candidate and sample, one core
+MACHINE_SAMPLE_SECONDS = 8e-6  # measured ~30 ms per FUM candidate, six trajectories at 200 Hz (3798 samples)
 
 
 @dataclass(frozen=True)
@@ -51,7 +56,7 @@ class RunEstimate:
     samples: int
     processes: int
     batch_size: int
-    stages: int
+    machine: bool = False
 
     def memory_rule(self) -> str:
         return (f"population {self.pop_size} x {self.samples} samples needs ~{format_bytes(self.memory)} "
@@ -62,8 +67,9 @@ class RunEstimate:
 
     def time_rule(self) -> str:
         return (f"population {self.pop_size} x {self.generations} generations x {self.samples} samples"
-                f"{' x 2 stages' if self.stages == 2 else ''} needs ~{_duration(self.seconds)} "
-                f"({CANDIDATE_SAMPLE_SECONDS * 1e6:g} us per candidate-sample over {self.processes} "
+                f"{' (whole machines)' if self.machine else ''} needs ~{_duration(self.seconds)} "
+                f"({(MACHINE_SAMPLE_SECONDS if self.machine else CANDIDATE_SAMPLE_SECONDS) * 1e6:g} us per "
+                f"candidate-sample over {self.processes} "
                 f"processes, {PAIR_SECONDS * 1e9:g} ns per pair of candidates per generation)")
 
 
@@ -75,7 +81,7 @@ def _duration(seconds: float) -> str:
 
 
 def estimate_run(pop_size: int, generations: int, samples: int, processes: int, batch_size: int,
-                 stages: int = 1, in_process: bool = False) -> RunEstimate:
+                 machine: bool = False, in_process: bool = False) -> RunEstimate:
     """The :class:`RunEstimate` of a run (rule in the module docstring); ``processes``:
     the evaluating processes on this machine (0: all remote); ``in_process``: the only
     one is this process (no worker of its own)."""
@@ -83,10 +89,11 @@ def estimate_run(pop_size: int, generations: int, samples: int, processes: int, 
     workers = processes * ((0.0 if in_process else WORKER_BYTES)
                            + samples * (EVALUATOR_SAMPLE_BYTES + batch * CANDIDATE_SAMPLE_BYTES))
     memory = pop_size * INDIVIDUAL_BYTES + float(pop_size) ** 2 * PAIR_BYTES + workers
-    per_gen = pop_size * samples * CANDIDATE_SAMPLE_SECONDS / max(processes, 1) \
+    per_sample = MACHINE_SAMPLE_SECONDS if machine else CANDIDATE_SAMPLE_SECONDS
+    per_gen = pop_size * samples * per_sample / max(processes, 1) \
         + float(pop_size) ** 2 * PAIR_SECONDS
-    return RunEstimate(memory, workers, stages * generations * per_gen, pop_size, generations,
-                       samples, processes, batch, stages)
+    return RunEstimate(memory, workers, generations * per_gen, pop_size, generations,
+                       samples, processes, batch, machine)
 
 
 def _largest_population(est: RunEstimate, available: float) -> int:

@@ -632,10 +632,14 @@ class MachineBatch:
         self.home_directions = home / np.linalg.norm(home, axis=1)[:, None]
         self.shapes = cat(lambda p, m: np.column_stack([getattr(leg_shapes(p, True), k) for k in SHAPE_KEYS]))
         self.lc = np.array([np.linalg.norm(mech.platform_joints[:6], axis=1).max() for _, mech in machines])
-        limits = []
-        for p, _ in machines:
-            fm = feasibility_model(p, pwcs=True)
-            limits.append([fm.limit(c) if c in CONSTRAINTS else 0.0 for c in names])
+        limits, known = [], {}
+        for p, _ in machines:  # the limits change only with limits.* or the gas pressure limits
+            gas = p.pwcs.gas
+            key = (p.limits, None if gas is None else (gas.max_pressure, gas.min_pressure))
+            if key not in known:
+                fm = feasibility_model(p, pwcs=True)
+                known[key] = [fm.limit(c) if c in CONSTRAINTS else 0.0 for c in names]
+            limits.append(known[key])
         self.limits = np.array(limits, dtype=float).reshape(self.n, len(names))
         laws = [mech.gas for _, mech in machines]
         self.law = None if laws[0] is None else GasLaw(**{f.name: np.concatenate([getattr(g, f.name) for g in laws])
