@@ -131,7 +131,12 @@ def main() -> None:
     _line(f"evaluator of roll ({s} samples): bytes per sample (build)", peak / s, budget.EVALUATOR_SAMPLE_BYTES, "B")
     m = 25
     cand = np.column_stack([np.full(m, 1.4), np.full(m, 0.9), np.full(m, 12000.0)])
-    cost_args = (0.0, 23544.0, 0.5, 0.5, "critical_leg")
+    from stewart_pin.design.constraints import ConstraintEvaluator
+    from stewart_pin.design.executors import CandidateEvaluator
+    from stewart_pin.feasibility import home_poses
+
+    ev = CandidateEvaluator(ev, ConstraintEvaluator(robot.params, [home_poses(), tr]))
+    cost_args = (("pwcs.rb", "pwcs.rp", "pwcs.force"), ("cost",), 23544.0, 0.5, 0.5, "critical_leg")
     peak, _, _ = _peak(lambda: batch_objectives(ev, cand, *cost_args))
     _line(f"batch of {m}: peak bytes per candidate-sample", peak / (m * s), budget.CANDIDATE_SAMPLE_BYTES, "B")
     t0 = time.perf_counter()

@@ -105,7 +105,7 @@ def main() -> None:
         tf = best_time(lambda: ev.forces.electric_forces(cand)) / 25
         tc = best_time(lambda: ev.constraints.G(cand)) / 25
         X = np.column_stack([design[k] for k in space.keys])
-        tb = best_time(lambda: batch_objectives(ev, X, space.keys, payload_weight(p), 0.5, 0.5, "critical_leg")) / 25
+        tb = best_time(lambda: batch_objectives(ev, X, space.keys, ("cost",), payload_weight(p), 0.5, 0.5, "critical_leg")) / 25
         batch[label] = tb
         print(f"{label}: per candidate {1e3 * tb:.2f} ms = forces {1e3 * tf:.2f} ms + constraints {1e3 * tc:.2f} ms "
               f"({len(ev.constraints.names)} constraints over {ev.constraints.n_poses} poses)")
@@ -138,8 +138,8 @@ def main() -> None:
 
     def costs(P):
         P = np.atleast_2d(P)
-        obj = batch_objectives(ev, P, keys, F_N, 0.5, 0.5, "critical_leg")
-        return np.where((obj[:, 3:] <= 0).all(axis=1), obj[:, 0], np.inf)  # infeasible: not a candidate
+        obj = batch_objectives(ev, P, keys, ("cost",), F_N, 0.5, 0.5, "critical_leg")
+        return np.where((obj[:, 1:] <= 0).all(axis=1), obj[:, 0], np.inf)  # infeasible: not a candidate
 
     t0 = time.perf_counter()
     axes = [np.linspace(lo, hi, 11) for lo, hi in zip(space.xl, space.xu)]

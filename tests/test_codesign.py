@@ -211,3 +211,23 @@ def test_interrupted_codesign_resumes_to_the_same_result(robot, tmp_path):
     resumed = sp.design.resume_optimize(tmp_path)
     assert resumed.best == full.best and resumed.history == full.history
     assert resumed.front.to_dict() == full.front.to_dict() and resumed.objectives == full.objectives
+
+
+def test_gas_spring_codesign_constraints_and_margin_equal_the_full_check():
+    params = sp.load_params("fum_gas")
+    trajs = [standard_trajectories(params.workspace, 25.0)["roll"]]
+    sets = checked_pose_sets(params, trajs, 25.0)
+    mc = MachineConstraints(params, sets, tolerance=0.0)
+    assert {"gas_pressure_max", "gas_pressure_min", "gas_tank_volume", "pneumatic_stroke"} <= set(mc.names)
+    rng = np.random.default_rng(1)
+    designs = [{"geometry.zh": z, "pwcs.gas.pressure": p, "pwcs.gas.volume": v}
+               for z, p, v in zip(rng.uniform(2.2, 2.26, 5), rng.uniform(3e5, 9e5, 5), rng.uniform(0.01, 0.3, 5))]
+    pop = MachineEvaluator(params, trajs).population(designs)
+    G = mc.G(mc.batch(pop.machines))
+    feasible = []
+    for i, (cand, _) in enumerate(pop.machines):
+        ref = constraint_g(constraint_report(cand, sets))
+        assert np.array_equal(G[i] <= 0, ref <= 0), i
+        assert G[i].max() == pytest.approx(ref.max(), rel=1e-9, abs=1e-12)
+        feasible.append(bool((ref <= 0).all()))
+    assert set(feasible) == {True, False}
