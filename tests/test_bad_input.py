@@ -235,7 +235,7 @@ CASES = [
     ("checkpoint-foreign", ["optimize", "--resume", "{t}"], "resume: {t}/checkpoint_ga.pkl is not a stewart-pin checkpoint",
      {"checkpoint_ga.pkl": b"\x80\x04garbage"}, None),
     ("checkpoint-older-version", ["optimize", "--resume", "{t}"],
-     "has checkpoint format '1', written by another version of stewart-pin; this one reads format 2",
+     "has checkpoint format '1', written by another version of stewart-pin; this one reads format 3",
      {"checkpoint_ga.pkl": b"STEWART-PIN-CHECKPOINT 1\n{}\n\x80\x04."}, None),
     ("checkpoint-truncated-header", ["optimize", "--resume", "{t}"], "checkpoint_ga.pkl is corrupt (unreadable header)",
      {"checkpoint_ga.pkl": CHECKPOINT_MAGIC + b'{"settings": {"se'}, None),

@@ -1,7 +1,7 @@
 """Checkpoints of a GA run: written atomically after each generation, refused when
 corrupt, foreign or made with other settings.
 
-File ``checkpoint_<stage>.pkl``: a magic line (format 2), a JSON header (the settings,
+File ``checkpoint_<stage>.pkl``: a magic line (format 3), a JSON header (the settings,
 their SHA-256 hash, the stage, the generation, the run's other arguments ``run``, the
 SHA-256 of the payload) and the payload:
 the dill-pickled pymoo algorithm (it carries its own random generator,
@@ -31,7 +31,7 @@ from ..trajectory import Trajectory
 __all__ = ["CHECKPOINT_MAGIC", "CHECKPOINT_FORMAT", "STAGES", "checkpoint_path", "write_checkpoint",
            "read_checkpoint", "RunRecord", "read_run", "settings_hash", "trajectory_digest"]
 
-CHECKPOINT_FORMAT = 2  # 2: the header holds ``run`` (resume from the folder alone)
+CHECKPOINT_FORMAT = 3  # 2: the header holds ``run`` (resume from the folder alone); 3: objectives, one stage
 _MAGIC_PREFIX = b"STEWART-PIN-CHECKPOINT "
 CHECKPOINT_MAGIC = _MAGIC_PREFIX + f"{CHECKPOINT_FORMAT}\n".encode()
 STAGES = ("ga",)
