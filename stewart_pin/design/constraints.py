@@ -43,6 +43,13 @@ So a candidate is feasible here exactly when it is feasible for the full check, 
 worst value of a violated constraint is exact (a feasible candidate's value is a bound on
 the safe side: pymoo only needs ``G <= 0`` there). The tests compare with
 :func:`stewart_pin.feasibility.check` of each candidate's validated description.
+
+Whole machines (:class:`MachineConstraints`, geometry co-design): nothing is fixed but
+the platform motion, so the same blocks and bounds apply to all nine legs of each
+candidate (its own joints, bodies, home directions and stroke), and the condition number
+is bounded over a block by Weyl's inequality (the class docstring). With ``tolerance``
+the smallest normalized margin is resolved too (a branch and bound; 0: exact), for the
+``margin`` objective.
 """
 
 from __future__ import annotations
