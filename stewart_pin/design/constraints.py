@@ -477,10 +477,11 @@ class _BlockBounds:
         return out
 
     def G(self, cand) -> np.ndarray:
-        """(M, C) pymoo constraint values, ``<= 0`` feasible: ``-margin / scale``."""
-        v = self.values(cand)
-        margin = np.where(self.lower, v - self._lim, self._lim - v)
-        with np.errstate(invalid="ignore"):
+        """(M, C) pymoo constraint values, ``<= 0`` feasible: ``-margin / scale`` (a
+        non-finite value, e.g. of a degenerate machine, is ``1e12``)."""
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            v = self.values(cand)
+            margin = np.where(self.lower, v - self._lim, self._lim - v)
             g = -margin / self.scales
         return np.where(np.isfinite(g), g, 1e12)
 
