@@ -423,7 +423,7 @@ def _resume(args):
     return resume_optimize(rec.folder, generations=generations, expect=expect,
                            workers=args.workers, executor=args.executor if "executor" in given else None,
                            scheduler=args.scheduler, progress=True, callback=_raise_if_stopped,
-                           max_hours=args.max_hours if "max_hours" in given else None)
+                           max_hours=args.max_hours if "max_hours" in given else None, pick=args.pick)
 
 
 def _resume_hint(out) -> str:

@@ -491,7 +491,7 @@ def trajectory_sources(trajectories) -> list[str | None] | None:
 def resume_optimize(folder: str | Path, *, generations: int | None = None,
                     expect: Mapping[str, Any] | None = None, workers: int | None = None,
                     executor: str | Executor | None = None, scheduler: str | None = None,
-                    max_hours: float | None = None, progress: bool = False,
+                    max_hours: float | None = None, pick: str | None = None, progress: bool = False,
                     callback: Callable[[str, int, dict], None] | None = None) -> OptimizationResult:
     """Continue the run checkpointed in ``folder`` with the settings recorded in its
     checkpoints (robot, trajectories, seed, population, bounds, cost, sample rate,
@@ -503,7 +503,8 @@ def resume_optimize(folder: str | Path, *, generations: int | None = None,
     [lo, hi], "choices.pwcs.gas.bore": [...], "trajectories": [...sources], "robot":
     {...}, ...}``); one that differs from the
     run's raises OptimizationError naming it. ``workers``, ``executor``, ``scheduler``,
-    ``max_hours``: default the run's (they do not change the result).
+    ``max_hours``: default the run's (they do not change the result); ``pick``: default
+    the run's (it chooses among the front's points, it does not change the front).
     """
     rec = read_run(folder)
     rec.check(expect or {})
@@ -529,6 +530,7 @@ def resume_optimize(folder: str | Path, *, generations: int | None = None,
                     sample_rate=rec.run["sample_rate"],
                     workers=rec.run["workers"] if workers is None else workers, executor=executor,
                     scheduler=scheduler, batch_size=s["batch_size"], checkpoint_dir=rec.folder, resume=True,
-                    objectives=s["objectives"], pick=rec.run["pick"], report=rec.run["report"],
+                    objectives=s["objectives"], pick=rec.run["pick"] if pick is None else pick,
+                    report=rec.run["report"],
                     progress=progress, callback=callback,
                     max_hours=rec.run["max_hours"] if max_hours is None else max_hours)
