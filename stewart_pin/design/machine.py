@@ -6,11 +6,11 @@ nothing of :class:`~stewart_pin.design.evaluator.PwcsEvaluator`'s cache holds. E
 candidate is then evaluated from its validated description: the design applied
 (:func:`~stewart_pin.design.variables.design_params`), its
 :func:`~stewart_pin.geometry.mechanism` with the PWCS, and the paper's inverse dynamics
-(:func:`stewart_pin.analytic.inverse_dynamics` of
-:func:`stewart_pin.kinematics.leg_kinematics`, Eq. 1-25) along each trajectory: the
-electric forces and leg speeds (N, 6) per trajectory. The dynamics of one candidate is
-one small function, :func:`candidate_dynamics`, so that a population-major kernel can
-replace it.
+(Eq. 1-25) of the whole population at once, along all trajectories (their samples
+concatenated into one motion), by the fused kernel
+(:func:`stewart_pin.fused.actuator_forces_batch`, held to the numpy route of
+:mod:`stewart_pin.analytic` to ~1e-12 and to Pinocchio to 1e-9 by the tests): the
+electric forces and leg speeds (N, 6) per trajectory.
 
 A candidate whose description does not validate (``ConfigError``) or whose motion is
 singular or unreachable (``KinematicsError``: a zero-length leg, a universal-joint or
@@ -26,31 +26,19 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from ..analytic import inverse_dynamics
 from ..errors import StewartPinError
+from ..fused import actuator_forces_batch
 from ..geometry import Mechanism, mechanism
-from ..kinematics import leg_kinematics
 from ..params import RobotParams
 from ..trajectory import Trajectory
 from .variables import design_params
 
-__all__ = ["INVALID_OBJECTIVE", "INVALID_G", "candidate_dynamics", "MachinePopulation", "MachineEvaluator"]
+__all__ = ["INVALID_OBJECTIVE", "INVALID_G", "MachinePopulation", "MachineEvaluator"]
 
 INVALID_OBJECTIVE = 1e9
 """The objective values (to minimize) of an invalid candidate: worse than any machine's."""
 INVALID_G = 1e6
 """Each constraint value G of an invalid candidate (infeasible, finite)."""
-
-
-def candidate_dynamics(mech: Mechanism, trajectories: Sequence[Trajectory]) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Per trajectory (electric forces (N, 6) N, + pushing; electric leg speeds (N, 6)
-    m/s) of the machine ``mech`` (Eq. 1-25, the analytic route). Raises
-    StewartPinError (KinematicsError) at singular or unreachable poses."""
-    out = []
-    for tr in trajectories:
-        kin = leg_kinematics(mech, tr.X, tr.Xdot, tr.Xddot, times=tr.times)
-        out.append((inverse_dynamics(mech, kin).actuator_forces, kin.speeds[:, :6]))
-    return out
 
 
 @dataclass(frozen=True, eq=False)
@@ -75,6 +63,10 @@ class MachineEvaluator:
     def __init__(self, params: RobotParams, trajectories: Sequence[Trajectory]):
         self.params = params
         self.trajectories = list(trajectories)
+        # one motion: the trajectories' samples concatenated (rows are independent)
+        self._motion = tuple(np.concatenate([getattr(t, k) for t in self.trajectories])
+                             for k in ("X", "Xdot", "Xddot"))
+        self._counts = [t.n_samples for t in self.trajectories]
 
     def machine(self, design: Mapping[str, float]) -> tuple[RobotParams, Mechanism]:
         """The validated description of ``design`` and its mechanism (nine legs).
@@ -83,25 +75,32 @@ class MachineEvaluator:
         return cand, mechanism(cand, pwcs=True)
 
     def population(self, designs: Sequence[Mapping[str, float]]) -> MachinePopulation:
-        """Forces and speeds of the candidates ``designs`` (``{key: value}`` each)."""
+        """Forces and speeds of the candidates ``designs`` (``{key: value}`` each), the
+        valid ones in one batch of the fused kernel."""
         m = len(designs)
-        forces = [np.zeros((m, t.n_samples, 6)) for t in self.trajectories]
-        speeds = [np.zeros((m, t.n_samples, 6)) for t in self.trajectories]
+        forces = [np.zeros((m, n, 6)) for n in self._counts]
+        speeds = [np.zeros((m, n, 6)) for n in self._counts]
         valid = np.zeros(m, dtype=bool)
-        machines, reasons = [], []
+        reasons: list[str | None] = [None] * m
+        built: list[tuple[int, tuple[RobotParams, Mechanism]]] = []
         for i, design in enumerate(designs):
             try:
-                machine = self.machine(design)
-                with np.errstate(all="ignore"):
-                    result = candidate_dynamics(machine[1], self.trajectories)
-                if not all(np.isfinite(f).all() for f, _ in result):
-                    raise StewartPinError("forces: non-finite (a singular pose)")
+                built.append((i, self.machine(design)))
             except StewartPinError as exc:
-                reasons.append(str(exc))
-                continue
-            for k, (f, v) in enumerate(result):
-                forces[k][i], speeds[k][i] = f, v
-            valid[i] = True
-            machines.append(machine)
-            reasons.append(None)
+                reasons[i] = str(exc)
+        machines = []
+        if built:
+            with np.errstate(all="ignore"):
+                batch = actuator_forces_batch([mech for _, (_, mech) in built], *self._motion, on_error="mark")
+            rows = np.array([i for i, _ in built])
+            for (i, machine), err in zip(built, batch.errors):
+                if err is None:
+                    valid[i] = True
+                    machines.append(machine)
+                else:
+                    reasons[i] = err
+            ok = batch.valid
+            for k, part in enumerate(batch.split(self._counts)):
+                forces[k][rows[ok]] = part.forces[ok, :, :6]
+                speeds[k][rows[ok]] = part.speeds[ok, :, :6]
         return MachinePopulation(forces, speeds, valid, machines, reasons)
