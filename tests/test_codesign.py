@@ -231,3 +231,20 @@ def test_gas_spring_codesign_constraints_and_margin_equal_the_full_check():
         assert G[i].max() == pytest.approx(ref.max(), rel=1e-9, abs=1e-12)
         feasible.append(bool((ref <= 0).all()))
     assert set(feasible) == {True, False}
+
+
+def test_a_design_leaving_the_stroke_is_reported_infeasible_not_raised(capsys):
+    """`cost` of a design whose poses leave the electric stroke (zh raised 1 % from the
+    co-designed FUM's active stroke: here zh + 4 cm on the stock FUM) reports it as a
+    violated stroke constraint; the local-optimum check relies on it."""
+    from stewart_pin.errors import KinematicsError
+
+    params = sp.load().params
+    zh = params.geometry.zh + 0.04
+    res = sp.design.design_cost(params, {"geometry.zh": zh}, ["heave"], sample_rate=RATE)
+    stroke = next(c for c in res.constraints if c["name"] == "stroke")
+    assert res.feasible is False and not stroke["ok"] and stroke["margin"] < 0
+    with pytest.raises(KinematicsError, match="outside the stroke"):
+        sp.design.design_cost(params, {"geometry.zh": zh}, ["heave"], sample_rate=RATE, feasibility=False)
+    assert main(["cost", "--sample-rate", str(RATE), "-t", "heave", "--set", f"geometry.zh={zh!r}"]) == 0
+    assert json.loads(capsys.readouterr().out)["feasible"] is False

@@ -230,7 +230,9 @@ def design_cost(params: RobotParams, design: Mapping[str, float], trajectories: 
     (names / CSV paths / :class:`Trajectory`; None: the default of :func:`resolve_trajectories`
     for these keys, as ``optimize`` would choose). With ``feasibility`` also the
     constraints the optimizer enforces, from the full check over home, the six standard
-    trajectories and ``trajectories``. Every objective of
+    trajectories and ``trajectories``; a pose outside the stroke is then reported there
+    (the design infeasible), not raised (without ``feasibility`` it raises
+    KinematicsError naming leg, time and length). Every objective of
     :mod:`~stewart_pin.design.objectives` is reported (``margin`` from that check)."""
     from .objectives import OBJECTIVES, objective_values
 
@@ -239,7 +241,7 @@ def design_cost(params: RobotParams, design: Mapping[str, float], trajectories: 
     cand = design_params(params, design)
     robot = load(cand)
     trajs, _ = resolve_trajectories(robot, trajectories, sample_rate, keys=tuple(design))
-    results = [actuator_forces(robot, tr, method) for tr in trajs]
+    results = [actuator_forces(robot, tr, method, check_stroke=not feasibility) for tr in trajs]
     terms = cost_terms([r.actuator_forces for r in results], payload_weight(cand), w1, w2, interpretation,
                        names=[tr.name for tr in trajs])
     rows = constraint_report(cand, checked_pose_sets(cand, trajs, sample_rate)) if feasibility else None
