@@ -116,24 +116,44 @@ def test_real_cluster_codesign_gives_the_local_result_json(cluster, local_codesi
     assert doc == local  # the design, the objectives, the front, the history: the same numbers
 
 
-@pytest.mark.parametrize("case", ["pwcs", "codesign"])
-def test_a_worker_killed_mid_generation_does_not_change_the_result(cluster, local_result, local_codesign, case):
-    address, client = cluster
-    pids = list(client.run(os.getpid).values())  # the worker processes, not their nannies
+def _kill_a_busy_worker_during(client, monkeypatch, evaluation: int) -> list[dict]:
+    """While the ``evaluation``-th population (1 = the initial one) is being evaluated on
+    the cluster, SIGKILL a worker process that is running one of its batches (its nanny
+    starts a new one). Returns a record of the kill: the pid and how many of the
+    generation's batches were not done yet when it died."""
+    from stewart_pin.design import executors
+
+    pids = client.run(os.getpid)  # {worker address: pid} (the workers, not their nannies)
     assert len(pids) == 2
-    killed = []
+    real, calls, killed = executors._wait_all, [0], []
 
-    def kill_one(stage, generation, record):
-        if generation == 2 and not killed:
-            os.kill(pids[0], signal.SIGKILL)  # the nanny starts a new worker
-            killed.append(pids[0])
+    def wait_all(futures):
+        calls[0] += 1
+        if calls[0] == evaluation:
+            deadline = time.monotonic() + 30
+            while not killed and time.monotonic() < deadline:
+                busy = [w for w, keys in client.processing().items() if keys and w in pids]
+                if busy:
+                    os.kill(pids[busy[0]], signal.SIGKILL)
+                    killed.append({"pid": pids[busy[0]], "pending": sum(not f.done() for f in futures)})
+                else:
+                    time.sleep(0.002)
+        real(futures)
 
+    monkeypatch.setattr(executors, "_wait_all", wait_all)
+    return killed
+
+
+@pytest.mark.parametrize("case", ["pwcs", "codesign"])
+def test_a_worker_killed_mid_generation_does_not_change_the_result(cluster, local_result, local_codesign, case,
+                                                                   monkeypatch):
+    address, client = cluster
+    client.wait_for_workers(2, timeout=60)
+    killed = _kill_a_busy_worker_during(client, monkeypatch, evaluation=3)
     if case == "pwcs":
-        res, ref = optimize(load(), ["roll"], seed=5, executor="dask", scheduler=address, callback=kill_one,
-                            **RUN), local_result
+        res, ref = optimize(load(), ["roll"], seed=5, executor="dask", scheduler=address, **RUN), local_result
     else:
-        res, ref = optimize(load(), seed=1, executor="dask", scheduler=address, callback=kill_one,
-                            **CODESIGN), local_codesign
-    assert killed
+        res, ref = optimize(load(), seed=1, executor="dask", scheduler=address, **CODESIGN), local_codesign
+    assert killed and killed[0]["pending"] > 0  # it died with batches of the generation in flight
     assert res.best == ref.best and res.history == ref.history and res.objectives == ref.objectives
     client.wait_for_workers(2, timeout=60)  # the cluster recovered its two workers

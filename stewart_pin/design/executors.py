@@ -49,6 +49,10 @@ class Executor(str, enum.Enum):
     DASK = "dask"
 
 
+DASK_RESUBMISSIONS = 3
+"""How many times a Dask batch lost with its worker is submitted again before the run
+stops (each submission already has Dask's own retries on other workers)."""
+
 _WORKER_CACHE: dict[tuple[str, int], Any] = {}
 _WORKER_LOCK = threading.Lock()
 
@@ -263,16 +267,45 @@ class Runner:
         self._pool = self._client = self._cluster = None
         self._futures = []
 
+    def _dask_batches(self, batches: list[np.ndarray]) -> list[np.ndarray]:
+        """The batches' results from the cluster. A batch lost with a worker (the task
+        cancelled, or KilledWorker after Dask's own retries) or whose input the cluster
+        lost (the scattered spec, when the workers holding it died) is submitted again,
+        the spec scattered anew if needed: a batch's result does not depend on where it
+        ran. Any other error of a batch is raised."""
+        from distributed import KilledWorker
+
+        parts: list[np.ndarray | None] = [None] * len(batches)
+        todo = list(range(len(batches)))
+        for _ in range(DASK_RESUBMISSIONS + 1):
+            self._futures = [self._client.submit(_remote_batch, self._spec_future, batches[i], *self.cost_args,
+                                                 pure=False) for i in todo]
+            _wait_all(self._futures)  # here, not in an async gather, so that Ctrl-C leaves no task
+            lost = []
+            for i, fut in zip(todo, self._futures):
+                if fut.status == "finished":
+                    parts[i] = fut.result()
+                elif fut.status == "cancelled" or isinstance(fut.exception(), KilledWorker):
+                    lost.append(i)
+                else:
+                    fut.result()  # the batch's own error
+            self._futures = []
+            if not lost:
+                return parts
+            todo = lost
+            if any(f.status != "finished" for f in self._spec_future.values()):
+                with signals_deferred():
+                    self._spec_future = self._client.scatter(self.spec, broadcast=True)
+        raise OptimizationError(f"workers: {len(todo)} batches were lost with their workers "
+                                f"{DASK_RESUBMISSIONS + 1} times in a row; the last complete checkpoint is "
+                                "kept: resume the run")
+
     def __call__(self, X: np.ndarray) -> np.ndarray:
         t0 = time.perf_counter()
         X = np.asarray(X, float)
         batches = [X[i:i + self.batch_size] for i in range(0, len(X), self.batch_size)]
         if self._client is not None:
-            self._futures = [self._client.submit(_remote_batch, self._spec_future, b, *self.cost_args,
-                                                 pure=False) for b in batches]
-            _wait_all(self._futures)  # here, not in an async gather, so that Ctrl-C leaves no task
-            parts = self._client.gather(self._futures)
-            self._futures = []
+            parts = self._dask_batches(batches)
         elif self._pool is not None:
             from concurrent.futures.process import BrokenProcessPool
 
