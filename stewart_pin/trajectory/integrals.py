@@ -157,11 +157,16 @@ class _Cubics:
     def roots(self, lo, hi, col, f_lo, steps: int = 50):
         """The root in each bracket [lo, hi] (M,) of column ``col`` (M,), ``f_lo`` (M,) the
         nonzero value at ``lo`` and of the other sign at ``hi``: bisection, ``steps``
-        halvings (2^-50 of a sample interval)."""
+        halvings (2^-50 of a sample interval). A bracket never straddles a knot (its ends
+        are consecutive samples, or a break or span end and the next sample), so each
+        bisects one cubic, picked once at the bracket's middle."""
         lo, hi, f_lo = (np.array(v, dtype=float) for v in (lo, hi, f_lo))
+        i, _ = self._piece(0.5 * (lo + hi))
+        c0, c1, c2, c3 = self.c[:, i, col]
+        lo, hi = lo - self.x[i], hi - self.x[i]             # local coordinates of the piece
+        s_lo = np.sign(f_lo)
         for _ in range(steps):
             mid = 0.5 * (lo + hi)
-            f = self.value(mid, col)
-            right = np.sign(f) == np.sign(f_lo)          # the root lies in (mid, hi)
-            lo, f_lo, hi = np.where(right, mid, lo), np.where(right, f, f_lo), np.where(right, hi, mid)
-        return 0.5 * (lo + hi)
+            right = np.sign(((c0 * mid + c1) * mid + c2) * mid + c3) == s_lo  # the root is in (mid, hi)
+            lo, hi = np.where(right, mid, lo), np.where(right, hi, mid)
+        return 0.5 * (lo + hi) + self.x[i]
