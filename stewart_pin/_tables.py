@@ -357,7 +357,10 @@ def table_writer(path: str | Path, columns: Sequence[str], what: str = "output")
             import pyarrow as pa
             import pyarrow.parquet as pq
 
-            with pq.ParquetWriter(tmp, pa.schema([(c, pa.float64()) for c in columns])) as fh:
+            # no dictionary encoding: measured samples are (nearly) all distinct, and pyarrow's
+            # default tries a dictionary per column first (11x slower, larger files)
+            with pq.ParquetWriter(tmp, pa.schema([(c, pa.float64()) for c in columns]),
+                                  use_dictionary=False) as fh:
                 writer = TableWriter(fh, fmt, columns)
                 yield writer
                 writer.flush()

@@ -117,7 +117,8 @@ def actuator_forces(robot: StewartRobot, trajectory: Trajectory, method: Method 
         check_gas_volumes(mech.gas, kinematics.leg_vectors(mech, X)[1][:, 6:], t)
     if condition_limit is not None:
         J = kinematics.jacobian_v(mech, X)[:, :6]
-        kinematics.check_conditioning(kinematics.jacobian_condition(J), t, condition_limit)
+        kinematics.check_conditioning(kinematics.jacobian_condition_screened(J, condition_limit), t,
+                                      condition_limit)
     if method == "analytic":
         res = fused.leg_forces(mech, X, Xd, Xdd, times=t, reactions=True)
         lengths, speeds = res.lengths, res.speeds

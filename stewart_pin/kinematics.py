@@ -55,6 +55,7 @@ __all__ = [
     "check_stroke",
     "jacobian_condition",
     "check_conditioning",
+    "jacobian_condition_screened",
     "forward_kinematics",
 ]
 
@@ -563,6 +564,31 @@ def jacobian_condition(J) -> np.ndarray:
     with np.errstate(divide="ignore", invalid="ignore"):
         cond = s[:, 0] / s[:, -1]
     return np.where(np.isfinite(cond), cond, np.inf)
+
+
+def jacobian_condition_screened(J, limit: float) -> np.ndarray:
+    """Condition numbers (N,) of the square Jacobians ``J`` (N, L, L) as far as a check
+    against ``limit`` needs them: exact (:func:`jacobian_condition`) wherever the cheap
+    upper bound ``||J||_F ||J^-1||_F`` (>= cond_2, <= L cond_2) exceeds ``limit``, that
+    bound elsewhere (then certainly below the limit). For :func:`check_conditioning` of
+    long trajectories: an inverse costs a quarter of a singular value decomposition, and
+    only the samples near the limit pay for the SVD (an exactly singular Jacobian that
+    the inverse refuses makes every sample exact)."""
+    J = np.asarray(J, dtype=float)
+    if J.ndim == 2:
+        J = J[None]
+    if J.ndim != 3 or J.shape[1] != J.shape[2]:
+        raise KinematicsError(f"J: must have shape (N, L, L), got {J.shape}")
+    try:
+        inv = np.linalg.inv(J)
+    except np.linalg.LinAlgError:
+        return jacobian_condition(J)
+    with np.errstate(over="ignore", invalid="ignore"):
+        bound = np.sqrt(np.einsum("nij,nij->n", J, J) * np.einsum("nij,nij->n", inv, inv))
+    near = ~(bound <= limit)
+    if near.any():
+        bound[near] = jacobian_condition(J[near])
+    return bound
 
 
 def check_conditioning(cond, times=None, limit: float = 1e6) -> None:

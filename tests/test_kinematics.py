@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from stewart_pin import kinematics
 from stewart_pin.errors import KinematicsError
 from stewart_pin.kinematics import (
     check_conditioning,
@@ -310,6 +311,26 @@ def test_conditioning():
         check_conditioning(cond2, np.arange(5) * 0.1)
     with pytest.raises(KinematicsError, match=r"at sample 2: condition number"):
         check_conditioning(cond2)
+
+
+def test_screened_conditioning_is_exact_near_the_limit_and_a_bound_below_it():
+    """The screened values (an inverse for all, the SVD near the limit) decide every limit
+    as the exact condition numbers do: exact where the bound reaches the limit, an upper
+    bound within a factor L = 6 below it; a singular sample makes all exact."""
+    mech = random_mechanism(3)
+    J = jacobian_v(mech, _inside_poses(mech, 3, 40))[:, :6]
+    J[7] = J[7] * np.array([1.0, 1.0, 1.0, 1.0, 1.0, 1e-5])  # one ill-conditioned sample
+    exact = jacobian_condition(J)
+    for limit in (1.0, np.median(exact), 1e3, 1e6):
+        screened = kinematics.jacobian_condition_screened(J, limit)
+        assert np.array_equal(screened > limit, exact > limit)
+        near = screened > limit
+        np.testing.assert_allclose(screened[near], exact[near], rtol=1e-12)
+        assert np.all(screened[~near] >= exact[~near] * (1 - 1e-12))
+        assert np.all(screened[~near] <= 6.0 * exact[~near] * (1 + 1e-12))
+    J[11, 3] = J[11, 2]  # a singular sample: decided as the SVD decides it
+    screened, exact = kinematics.jacobian_condition_screened(J, 1e6), jacobian_condition(J)
+    assert np.array_equal(screened > 1e6, exact > 1e6) and screened[11] > 1e12
 
 
 def test_ujoint_singularity_raises():
