@@ -66,6 +66,7 @@ elif kind == "write":
     samples = n
 elif kind == "dynamics":  # in-memory chunks of one chunk-long motion, repeated
     tr = next(iter(read_chunks(path, chunk))).trajectory
+    stream_forces(robot, chunks_of(tr))  # numba's import and cached kernel: not the per-sample rate
     t0 = time.perf_counter()
     acc = stream_forces(robot, (c for _ in range(max(1, n // chunk)) for c in chunks_of(tr)))
     samples = acc.n_samples
