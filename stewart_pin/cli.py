@@ -413,10 +413,10 @@ def _cmd_optimize(args) -> int:
     if res.front is not None:
         print(f"front: {len(res.front.F)} feasible designs of {', '.join(res.objective_names)}; "
               f"chosen by {res.front.pick} (front.png, parallel.png)")
-    print(f"best: {design_text(res.best)}; cost {res.cost:.5f} "
-          f"(Fmax/F_N {t.fmax_ratio:.4f}, Fave/Fbar_N {t.fave_ratio:.4f}, critical leg "
-          f"{t.critical_leg}, {t.worst_trajectory})")
-    print("objectives: " + ", ".join(f"{k} {v:.6g}" for k, v in res.objectives.items()))
+    print(f"best: {design_text(res.best)}; cost {res.cost:.5f} (on {t.worst_trajectory}, the trajectory that "
+          f"sets it: Fmax/F_N {t.fmax_ratio:.4f}, Fave/Fbar_N {t.fave_ratio:.4f}, critical leg {t.critical_leg})")
+    print("objectives (worst over the trajectories): "
+          + ", ".join(f"{k} {v:.6g}" for k, v in res.objectives.items()))
     trajs = " ".join(shlex.quote(n) for n in res.optimization_trajectories)
     print(f"reproduce: stewart-pin cost --config {shlex.quote(str(Path(out) / 'optimized.toml'))} -t {trajs} "
           f"--sample-rate {res.settings['sample_rate']:g}")
