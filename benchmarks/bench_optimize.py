@@ -52,7 +52,7 @@ def main() -> None:
 
     from stewart_pin import load
     from stewart_pin.design import (checked_pose_sets, critical_trajectory, default_space, design_params,
-                                    optimize, payload_weight, population_costs)
+                                    optimize, payload_weight)
     from stewart_pin.design.executors import batch_objectives, build_evaluator
     from stewart_pin.model import write_robot_files
     from stewart_pin.params import params_to_dict

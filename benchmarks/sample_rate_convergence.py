@@ -19,8 +19,6 @@ from __future__ import annotations
 
 import argparse
 
-import numpy as np
-
 import stewart_pin as sp
 from stewart_pin.design.cost import cost_terms, payload_weight
 from stewart_pin.study import trajectory_statistics

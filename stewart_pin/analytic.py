@@ -295,7 +295,7 @@ def inverse_dynamics(mech: Mechanism, kin: LegKinematics, external_wrench=None) 
     """
     _check(mech, kin)
     t = _leg_terms(mech, kin)
-    out, sph, lat, MB, FB, h, F, f, J = t.out, t.sph, t.lat, t.MB, t.FB, t.h, t.F, t.f, t.J
+    sph, lat, MB, FB, h, F, f, J = t.sph, t.lat, t.MB, t.FB, t.h, t.F, t.f, t.J
     n, rs, ndd, mc, cc, gv, tv, L = t.n, t.rs, t.ndd, t.mc, t.cc, t.gv, t.tv, t.L
 
     # platform (Eq. 21-24): J_V(1..6)^T f_(1..6) = W - sum [G; R s' x G] - J_V(7..9)^T f_(7..9)
