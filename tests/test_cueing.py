@@ -138,7 +138,12 @@ def test_shipped_vehicle_log_is_current(tmp_path):
     out = tmp_path / "log.csv"
     subprocess.run([sys.executable, str(ROOT / "scripts" / "make_vehicle_log.py"), "--out", str(out)],
                    check=True, capture_output=True)
-    assert out.read_text() == LOG.read_text()
+    new, shipped = out.read_text().splitlines(), LOG.read_text().splitlines()
+    assert new[0] == shipped[0] and len(new) == len(shipped)
+    # equal to the printed digits; the integration's last bits differ between CPUs (values
+    # of ~1e-16 m/s^2 that are zero in exact arithmetic)
+    np.testing.assert_allclose(np.loadtxt(out, delimiter=",", skiprows=1),
+                               np.loadtxt(LOG, delimiter=",", skiprows=1), rtol=1e-8, atol=1e-12)
 
 
 def test_cli_cue_then_check_and_forces(tmp_path, capsys):
