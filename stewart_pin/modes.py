@@ -24,13 +24,16 @@ unstable) is reported as a negative frequency ``-sqrt(-lambda) / 2 pi``.
 
 Routes, sharing no code:
 
-- ``method="analytic"``: the fused Newton-Euler kernel (:func:`stewart_pin.fused.leg_forces`).
-  At rest the forces are exactly linear in ``Xddot``: ``A e_j = f(X0, 0, e_j) - f0``;
-  ``G`` by central differences, step ``1e-5`` (m, rad): truncation ~ ``h^2 f''' / 6`` and
-  round-off ~ ``eps |f| / h`` are both ~1e-11 of ``G`` here. One kernel call for all
-  poses and perturbations (19 samples per pose). ``reflected_mass`` (6,) kg adds a drive's
-  reflected inertia ``m_eq lddot`` to each electric leg (``A += diag(m_eq) J_L``) for a
-  kernel that does not carry it itself.
+- ``method="analytic"``: the fused kernel's Newton-Euler equations (Eq. 1-25) at rest, in
+  the compiled rest linearization (:func:`rest_linearization`, :mod:`stewart_pin._rest_kernel`):
+  at rest the forces are exactly linear in ``Xddot``, so per pose one pass of the
+  kinematics and one LU of the solve give ``f0`` and ``A``; ``G`` is the static forces
+  differentiated analytically (forward mode by hand). The tests hold it to the fused
+  kernel on 19 rest-dynamics samples per pose (``A e_j = f(X0, 0, e_j) - f0``, ``G`` by
+  central differences, step ``1e-5``: truncation and round-off ~1e-10 of ``G``), the route
+  :func:`frequencies_batch` keeps as the reference. ``reflected_mass`` (6,) kg adds a
+  drive's reflected inertia ``m_eq lddot`` to each electric leg (``A += diag(m_eq) J_L``)
+  for a mechanism that does not carry it itself (its ``drive``).
 - ``method="pinocchio"``: the model only. The closure Jacobian ``J_c`` (Pinocchio's nine
   point anchors) gives the velocities of the whole tree that keep the loops closed, ``v =
   T Xdot`` (``J_c T = 0``); ``M = T^T M_tree T`` with ``M_tree`` from ``pin.crba`` (so
@@ -65,7 +68,7 @@ from .rnea import pneumatic_forces
 
 __all__ = ["ModeMethod", "Modes", "FreeVibration", "natural_modes", "electric_stiffness", "pneumatic_stiffness",
            "dominant_dofs", "free_vibration", "TWIST_NAMES", "require_stiffness", "rest_dynamics",
-           "frequencies_batch"]
+           "frequencies_batch", "rest_linearization"]
 
 ModeMethod = Literal["analytic", "pinocchio"]
 TWIST_NAMES = ("surge", "sway", "heave", "roll", "pitch", "yaw")
@@ -246,26 +249,103 @@ def _rest_terms(F: np.ndarray, N: int, stiffness: bool):
 
 
 def rest_dynamics(mech: Mechanism, X, reflected_mass=None, stiffness: bool = True):
-    """The electric actuator forces linearized at rest at poses ``X`` (N, 6), by the fused
-    kernel (analytic route, one call): ``(f0, A, G, lengths)`` with ``f0`` (N, 6) the static
-    forces (N), ``A = df/dXddot`` (N, 6, 6) (exact: at rest the forces are linear in
-    ``Xddot``; plus ``diag(m_eq) J_L`` for ``reflected_mass`` (6,) kg), ``G = df/dX``
-    (N, 6, 6) by central differences (None when ``stiffness`` is False) and the leg
-    lengths (N, L) m. ``A[n, i, j]`` is leg i's force per unit acceleration of DoF j."""
-    N = len(X)
-    Xs, Xdd = _rest_motion(X, stiffness)
-    res = fused.leg_forces(mech, Xs, None, Xdd)
-    f0, A, G = _rest_terms(res.forces[:, :6], N, stiffness)
+    """The electric actuator forces linearized at rest at poses ``X`` (N, 6), by the
+    compiled rest linearization (:func:`rest_linearization`, analytic route): ``(f0, A, G,
+    lengths)`` with ``f0`` (N, 6) the static forces (N), ``A = df/dXddot`` (N, 6, 6) (plus
+    ``diag(m_eq) J_L`` for ``reflected_mass`` (6,) kg), ``G = df/dX`` (N, 6, 6) (None when
+    ``stiffness`` is False) and the leg lengths (N, L) m. ``A[n, i, j]`` is leg i's force
+    per unit acceleration of DoF j. Raises KinematicsError as the fused kernel does (a
+    zero-length leg, a universal-joint singularity, naming the leg and the sample; a gas
+    volume <= 0)."""
+    X = _poses(X)
+    f0, A, G, JL, lengths, errors = rest_linearization([mech], X)
+    if errors[0] is not None:
+        kinematics.leg_kinematics(mech, X)  # raises the numpy route's named error
+        raise KinematicsError(errors[0])
+    f0, A, G, JL, lengths = f0[0], A[0], G[0], JL[0], lengths[0]
     if reflected_mass is not None:
-        A = A + np.asarray(reflected_mass, dtype=float)[None, :, None] * kinematics.jacobian_x(mech, X)[:, :6]
-    return f0, A, G, res.lengths[:N]
+        A = A + np.asarray(reflected_mass, dtype=float)[None, :, None] * JL
+    return f0, A, G if stiffness else None, lengths
+
+
+def _rest_dynamics_by_differences(mech: Mechanism, X):
+    """:func:`rest_dynamics` by the fused kernel on the 19 rest-dynamics samples per pose
+    (:func:`_rest_motion`, ``G`` by central differences): the reference the tests hold the
+    compiled rest linearization to."""
+    res = fused.leg_forces(mech, *_rest_motion(X, True))
+    f0, A, G = _rest_terms(res.forces[:, :6], len(X), True)
+    return f0, A, G, res.lengths[:len(X)]
+
+
+_REST_FAILURES = {1: "zero length", 2: "universal-joint singularity", 3: "singular electric Jacobian"}
+
+
+def _rest_inputs(mechanisms, X: np.ndarray, singular_tol: float = 1e-6):
+    """The inputs of the compiled rest linearization (:mod:`stewart_pin._rest_kernel`) of
+    M mechanisms with the same number of legs at poses X (N, 6): ``(stack, lengths, fpn,
+    kpn, errors)`` with the kernel's stacked arrays (:func:`stewart_pin.fused._stack`),
+    the leg lengths (M, N, L) m of the kernel's lengths-only pass, the pneumatic legs'
+    forces and stiffness ``-dF/dl`` (M, N, L - 6) at them (the gas law of those with gas
+    springs; (0, 0, 0) when none has one) and ``errors`` {index: message} of the mechanisms
+    with a zero-length leg or a gas volume <= 0."""
+    s = fused._stack(mechanisms)
+    M, N, L = len(mechanisms), len(X), s.base.shape[1]
+    lengths, F, speeds, accels = (np.empty((M, N, L)) for _ in range(4))
+    zero = np.zeros_like(X)
+    status, _ = fused._run(s, X, zero, zero, fused._NO_EXT, fused._NO_FPN, singular_tol, False, F, lengths,
+                           speeds, accels, fused._NO_REACTIONS, fused._NO_REACTIONS)
+    errors = {int(m): f"leg {status[m, 2] + 1}: zero length at sample {status[m, 1]}"
+              for m in np.flatnonzero(status[:, 0])}
+    fpn = kpn = fused._NO_FPN
+    gas = [j for j, mech in enumerate(mechanisms) if mech.gas is not None and j not in errors]
+    if gas:
+        fpn = np.empty((M, N, L - 6))
+        fpn[:] = s.fp_const[:, None, None]
+        kpn = np.zeros((M, N, L - 6))
+        for j in gas:
+            try:
+                fpn[j] = mechanisms[j].pneumatic_forces(lengths[j, :, 6:], np.zeros((N, L - 6)))
+                kpn[j] = pneumatic_stiffness(mechanisms[j], lengths[j, :, 6:])
+            except KinematicsError as exc:
+                errors[j] = str(exc)
+    return s, lengths, fpn, kpn, errors
+
+
+def rest_linearization(mechanisms, X, singular_tol: float = 1e-6):
+    """The electric actuator forces of M mechanisms (the same number of legs) linearized at
+    rest at poses ``X`` (N, 6), by the compiled pass of :mod:`stewart_pin._rest_kernel`
+    (the fused kernel's equations at rest, each pose's kinematics and LU once; ``G``
+    analytic): ``(f0, A, G, JL, lengths, errors)``, ``f0`` (M, N, 6) N, ``A = df/dXddot``,
+    ``G = df/dX``, ``J_L = dL/dX`` (M, N, 6, 6) (the drive's reflected mass included, as
+    the fused kernel carries it), the leg lengths (M, N, L) m and ``errors`` (M,): None or
+    the reason a mechanism could not be evaluated (its rows then NaN). The same numbers
+    as :func:`rest_dynamics` (its ``G`` by central differences: ~1e-10 relative)."""
+    from ._rest_kernel import rest_terms
+
+    X = _poses(X)
+    mechanisms = list(mechanisms)
+    s, _, fpn, kpn, errors = _rest_inputs(mechanisms, X, singular_tol)
+    M, N, L = len(mechanisms), len(X), s.base.shape[1]
+    f0, lengths = np.full((M, N, 6), np.nan), np.full((M, N, L), np.nan)
+    A, G, JL = (np.full((M, N, 6, 6), np.nan) for _ in range(3))
+    status = np.zeros((M, 3), dtype=np.int64)
+    rest_terms(X, s.base, s.plat, s.xax, s.zh, s.mc, s.cc, s.mp, s.cpis, s.inertia, s.load_m, s.load_c,
+               s.load_I, s.grav, s.fp_const, fpn, kpn, s.drive, float(singular_tol), f0, A, G, JL, lengths, status)
+    for m in np.flatnonzero(status[:, 0]):
+        errors.setdefault(int(m), f"leg {status[m, 2] + 1}: {_REST_FAILURES[int(status[m, 0])]} at "
+                                  f"sample {status[m, 1]}")
+    for m in errors:
+        f0[m] = A[m] = G[m] = JL[m] = lengths[m] = np.nan
+    return f0, A, G, JL, lengths, tuple(errors.get(m) for m in range(M))
 
 
 def frequencies_batch(machines, X) -> np.ndarray:
     """(M, N, 6) natural frequencies (Hz, ascending) of M machines, given as (validated
-    description, its mechanism) with the same number of legs, at poses ``X`` (N, 6), by the
-    analytic route in ONE kernel call (:func:`stewart_pin.fused.actuator_forces_batch`;
-    e.g. the candidates of an optimizer). A machine the kernel cannot evaluate (a
+    description, its mechanism) with the same number of legs, at poses ``X`` (N, 6), in ONE
+    fused-kernel call (:func:`stewart_pin.fused.actuator_forces_batch`) on the 19
+    rest-dynamics samples per pose (:func:`_rest_motion`, ``G`` by central differences)
+    and numpy's ``eigh``: the reference of the compiled screen
+    (``design.frequency.FrequencyScreen``). A machine the kernel cannot evaluate (a
     singular pose) gets ``-inf``; ConfigError when one lacks the legs' stiffness."""
     X = _poses(X)
     N = len(X)

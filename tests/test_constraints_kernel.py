@@ -102,28 +102,45 @@ def test_a_codesign_gives_the_same_result_by_both_routes(monkeypatch):
 
 
 def test_compiled_frequency_screen_equals_frequencies_batch():
-    """The screen's spectra in the numba pass equal modes.frequencies_batch (to 1e-12),
-    for the screw stiffness of docs/data/fum_drive.toml and a constant axial stiffness;
-    a machine the kernel cannot evaluate gets -inf by both."""
+    """The screen's compiled pass (rest linearization, analytic G, lowest eigenvalue only)
+    equals modes.frequencies_batch (the fused kernel on the rest-dynamics samples, G by
+    central differences, eigh) to 1e-9, for the screw stiffness of docs/data/fum_drive.toml,
+    a constant axial stiffness and gas springs; a machine that is not valid or that meets a
+    universal-joint singularity gets -inf by both; a mass matrix that is not positive
+    definite raises the same KinematicsError by both."""
+    from dataclasses import replace
     from pathlib import Path
 
     from stewart_pin.design.frequency import FrequencyScreen
+    from stewart_pin.errors import KinematicsError
     from stewart_pin.geometry import mechanism
 
     base = sp.load_params(str(Path(__file__).parents[1] / "docs" / "data" / "fum_drive.toml"))
-    for params in (base, base.with_values({"legs.axial_stiffness": 3e7})):
+    gas = sp.load_params("fum_gas").with_values({"legs.axial_stiffness": 2e8})
+    gas_box = {k: BOX[k] for k in ("geometry.zh", "geometry.rb", "geometry.rp", "pwcs.rb")}
+    for params, box in ((base, BOX), (base.with_values({"legs.axial_stiffness": 3e7}), BOX), (gas, gas_box)):
         sets = checked_pose_sets(params, [], RATE)[:3]  # home, surge and sway at 1 kHz
         rng = np.random.default_rng(7)
         machines = []
-        for _ in range(5):
-            p = params.with_values({k: float(rng.uniform(lo, hi)) for k, (lo, hi) in BOX.items()})
+        for _ in range(4):
+            p = params.with_values({k: float(rng.uniform(lo, hi)) for k, (lo, hi) in box.items()})
             machines.append((p, mechanism(p, pwcs=True)))
+        mech = machines[0][1]
+        axes = mech.ujoint_axes.copy()
+        axes[2] = mech.platform_joints[2] + np.array([0.0, 0.0, mech.zh]) - mech.base_joints[2]
+        machines.append((machines[0][0], replace(mech, ujoint_axes=axes / np.linalg.norm(axes, axis=1)[:, None])))
         machines.append((params, None))  # not a valid machine
         compiled, reference = FrequencyScreen(params, sets), FrequencyScreen(params, sets, compiled=False)
         low, ref = compiled.lowest(machines), reference.lowest(machines)
-        assert ref[-1] == low[-1] == -np.inf and np.all(np.isfinite(ref[:-1]))
-        np.testing.assert_allclose(low[:-1], ref[:-1], rtol=1e-12)
-        assert len(np.unique(ref[:-1])) == len(ref) - 1  # the designs differ
+        assert np.all(ref[-2:] == -np.inf) and np.all(low[-2:] == -np.inf) and np.all(np.isfinite(ref[:-2]))
+        np.testing.assert_allclose(low[:-2], ref[:-2], rtol=1e-9)
+        assert len(np.unique(ref[:-2])) == len(ref) - 2  # the designs differ
+    massless = replace(mech, load=replace(mech.load, mass=0.0, inertia=np.zeros((3, 3))),
+                       **{f: 0.0 * getattr(mech, f) for f in ("cylinder_mass", "piston_mass", "cylinder_inertia",
+                                                              "piston_inertia")})
+    for screen in (compiled, reference):
+        with pytest.raises(KinematicsError, match="mass matrix is not positive definite"):
+            screen.lowest([machines[0], (machines[0][0], massless)])
 
 
 def test_the_frequency_screen_takes_each_motion_once():

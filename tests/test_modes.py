@@ -359,3 +359,93 @@ def test_optimize_takes_the_natural_frequency_as_a_constraint():
     raw["limits"]["natural_frequency"] = 40.0
     with pytest.raises(OptimizationError, match="violates natural_frequency"):
         optimize(sp.load(raw), **run_settings(trajectories=["roll"], sample_rate=100.0, pop_size=6, generations=1, report=False))
+
+
+# ----------------------------------------------------------------------------- the rest linearization
+def _by_differences(mech, X):
+    """(f0, A, G, lengths) by the fused kernel on the 19 rest-dynamics samples per pose
+    (``G`` by central differences): the reference of the compiled rest linearization."""
+    from stewart_pin import fused
+    from stewart_pin.modes import _rest_motion, _rest_terms
+
+    Xs, Xdd = _rest_motion(X, True)
+    res = fused.leg_forces(mech, Xs, None, Xdd)
+    return (*_rest_terms(res.forces[:, :6], len(X), True), res.lengths[:len(X)])
+
+
+def _with_drive(mech):
+    from dataclasses import replace
+
+    from stewart_pin.drives import DriveLoad
+
+    return replace(mech, drive=DriveLoad(120.0, 300.0, 800.0, 0.01))  # m_eq; friction is zero at rest
+
+
+REST_POSES = np.array([np.zeros(6), [0.03, -0.02, 0.04, 0.01, -0.02, 0.03], [-0.05, 0.04, -0.06, 0.12, -0.1, 0.2],
+                       [0.02, -0.03, 0.05, 0.2, -0.15, 0.3]])  # home, small, rotated by 0.1-0.3 rad
+
+
+@pytest.mark.parametrize("name", ["fum", "fum_gas", "fum_drive"])
+def test_rest_linearization_is_the_kernel_at_rest(name, fum, fum_gas):
+    """f0, A (exact: linear in Xddot) and G (analytic) of the compiled pass equal the fused
+    kernel's rest-dynamics samples (G by central differences: ~1e-10), for constant
+    pneumatic forces, gas springs (their stiffness in G) and a drive's reflected mass (in A)."""
+    from stewart_pin.modes import rest_linearization
+
+    mech = {"fum": fum, "fum_gas": fum_gas}.get(name, fum).mechanism
+    if name == "fum_drive":
+        mech = _with_drive(mech)
+    f0, A, G, lengths = _by_differences(mech, REST_POSES)
+    got = rest_linearization([mech], REST_POSES)
+    assert got[5] == (None,)
+    assert np.max(np.abs(got[0][0] - f0)) < 1e-12 * np.max(np.abs(f0))
+    assert np.max(np.abs(got[1][0] - A)) < 1e-12 * np.max(np.abs(A))
+    for n in range(len(REST_POSES)):
+        assert np.max(np.abs(got[2][0, n] - G[n])) < 1e-8 * np.max(np.abs(G[n]))
+    assert np.max(np.abs(got[4][0] - lengths)) < 1e-14
+    np.testing.assert_allclose(got[3][0], jacobian_x(mech, REST_POSES)[:, :6], rtol=1e-12, atol=1e-14)
+    if name == "fum_drive":  # m_eq lddot: A grows by diag(m_eq) J_L
+        plain = rest_linearization([fum.mechanism], REST_POSES)[1][0]
+        np.testing.assert_allclose(got[1][0] - plain, 120.0 * got[3][0], rtol=1e-9, atol=1e-9 * np.abs(A).max())
+
+
+def test_rest_linearization_marks_a_machine_it_cannot_evaluate(fum):
+    """A universal-joint singularity at a pose: that machine's rows NaN and its reason, the
+    others evaluated; rest_dynamics raises the numpy route's named error."""
+    from dataclasses import replace
+
+    from stewart_pin.modes import rest_dynamics, rest_linearization
+
+    mech = fum.mechanism
+    axes = mech.ujoint_axes.copy()
+    home = np.array([0.0, 0.0, mech.zh]) + mech.platform_joints[2] - mech.base_joints[2]
+    axes[2] = home / np.linalg.norm(home)
+    bad = replace(mech, ujoint_axes=axes)
+    f0, A, G, JL, lengths, errors = rest_linearization([mech, bad], REST_POSES[:2])
+    assert errors[0] is None and "leg 3: universal-joint singularity at sample 0" in errors[1]
+    assert np.all(np.isnan(G[1])) and np.all(np.isfinite(G[0]))
+    with pytest.raises(KinematicsError, match="leg 3"):
+        rest_dynamics(bad, REST_POSES[:2])
+
+
+def test_lowest_eigenvalue_is_numpys():
+    """The pencil's lowest eigenvalue (Householder + Sturm bisection) equals the lowest of
+    numpy's eigh of C^-1 K C^-T to 1e-12 relative, stable and buckled (one negative)
+    pencils with eigenvalues over two decades (a machine's frequencies over one); NaN when
+    M is not positive definite."""
+    from stewart_pin._rest_kernel import lowest_eigenvalue
+
+    rng = np.random.default_rng(3)
+    work = [np.empty((6, 6)), np.empty((6, 6)), np.empty(6), np.empty(6), np.empty(6)]
+    for trial in range(40):
+        B = rng.normal(size=(6, 6))
+        M = B @ B.T + 0.1 * np.eye(6)
+        Q = np.linalg.qr(rng.normal(size=(6, 6)))[0]
+        lam = 10.0 ** rng.uniform(2, 4, 6) * (np.where(np.arange(6) == 0, -1, 1) if trial % 4 == 0 else 1)
+        C = np.linalg.cholesky(M)
+        K = C @ Q @ np.diag(lam) @ Q.T @ C.T
+        K = 0.5 * (K + K.T)
+        Ci = np.linalg.inv(C)
+        ref = np.linalg.eigh(Ci @ K @ Ci.T)[0][0]
+        assert abs(lowest_eigenvalue(M.copy(), K.copy(), *work) / ref - 1) < 1e-12
+    assert np.isnan(lowest_eigenvalue(-np.eye(6), np.eye(6), *work))

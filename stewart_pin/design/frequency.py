@@ -1,9 +1,9 @@
 """The natural-frequency constraint of the optimization (``[limits] natural_frequency``).
 
 The lowest natural frequency (:mod:`stewart_pin.modes`) of every candidate, a whole
-population in one kernel call (:func:`stewart_pin.fused.actuator_forces_batch`: the 19
-rest-dynamics samples per pose are the same motion for every candidate), on a screen of
-the checked poses: per pose set, evenly spaced poses (at most :data:`SCREEN_POSES`) and the
+population in one compiled call (:mod:`stewart_pin._rest_kernel`: per machine and pose the
+rest linearization ``f0``, ``A``, ``G`` from one pass of the kinematics and one LU, then
+the lowest eigenvalue of the pencil), on a screen of the checked poses: per pose set, evenly spaced poses (at most :data:`SCREEN_POSES`) and the
 :data:`SCREEN_LOWEST` poses of lowest frequency of the description as given; a pose set
 that is the same motion as another one at a different sample rate (the standard
 trajectories at 1 kHz and at the co-design rate, :func:`~stewart_pin.design.constraints.checked_pose_sets`:
@@ -31,9 +31,6 @@ __all__ = ["FrequencyScreen", "SCREEN_POSES", "SCREEN_LOWEST", "SAME_MOTION_TOLE
 
 SCREEN_POSES = 64
 SCREEN_LOWEST = 4
-SCREEN_CHUNK = 8
-"""Machines per kernel call of the compiled screen."""
-
 
 SAME_MOTION_TOLERANCE = 1e-5
 """m, rad: two pose sets of one name and duration are one motion when the finer one,
@@ -74,32 +71,36 @@ class FrequencyScreen:
     (``name``, ``X`` (N, 6), ``times``); ``compiled``: see :meth:`lowest`."""
 
     def __init__(self, params: RobotParams, pose_sets: Sequence, compiled: bool = True):
-        from ..kinematics import euler_rate_matrix, rotation_matrices
         from ..model import load
         from ..vibration import frequency_trace
 
         robot = load(params)
-        picks = []
+        picks, values = [], []
         for ps in _distinct_motions(pose_sets):
             X = np.asarray(ps.X, dtype=float).reshape(-1, 6)
             even = np.unique(np.linspace(0, len(X) - 1, min(len(X), SCREEN_POSES)).round().astype(int))
-            lowest = np.argsort(frequency_trace(robot, ps.name, X, check_stroke=False).frequencies[:, 0])
-            picks.append(X[np.union1d(even, lowest[:SCREEN_LOWEST])])
-        picks = np.concatenate(picks)
-        first = np.unique(picks, axis=0, return_index=True)[1]  # a pose met twice (home) once: the same value
-        self.poses = picks[np.sort(first)]
+            f = frequency_trace(robot, ps.name, X, check_stroke=False).frequencies[:, 0]
+            chosen = np.union1d(even, np.argsort(f)[:SCREEN_LOWEST])
+            picks.append(X[chosen])
+            values.append(f[chosen])
+        picks, values = np.concatenate(picks), np.concatenate(values)
+        first = np.sort(np.unique(picks, axis=0, return_index=True)[1])  # a pose met twice (home) once: the same value
+        self.poses = np.ascontiguousarray(picks[first])
         self.compiled = bool(compiled)
-        c = np.ascontiguousarray
-        self._motion = (c(self.poses[:, :3]), c(rotation_matrices(self.poses[:, 3:])),
-                        c(euler_rate_matrix(self.poses[:, 3:])))  # P (without zh), R, E of the poses
+        # the compiled pass's pose order: the description's lowest first (most poses then
+        # need no spectrum, see _rest_kernel.lowest_frequencies)
+        self._order = np.argsort(values[first], kind="stable").astype(np.int64)
 
     def lowest(self, machines: Sequence[tuple[RobotParams, Mechanism | None]]) -> np.ndarray:
         """(M,) the lowest natural frequency (Hz) of each machine (validated description,
         its mechanism with the PWCS; None for a candidate that is not a valid machine:
-        ``-inf``) over the screened poses: one kernel call for the whole population, then
-        (``compiled``) the spectra in the numba pass of ``design._constraints_kernel``, else
-        by :func:`stewart_pin.modes.frequencies_batch` (the reference; the same values to
-        rounding)."""
+        ``-inf``) over the screened poses, a whole population in one call: (``compiled``)
+        the numba rest linearization and spectra of :mod:`stewart_pin._rest_kernel`, else
+        :func:`stewart_pin.modes.frequencies_batch` (the reference: the full kernel on 19
+        rest-dynamics samples per pose, ``G`` by central differences; the same values to
+        ~1e-10). A machine that cannot be evaluated at some pose (a zero-length leg, a
+        universal-joint singularity, a gas volume <= 0) gets ``-inf``; KinematicsError when
+        a mass matrix is not positive definite (a singular pose)."""
         out = np.full(len(machines), -np.inf)
         ok = [m for m, (_, mech) in enumerate(machines) if mech is not None]
         if ok and not self.compiled:
@@ -109,38 +110,28 @@ class FrequencyScreen:
         return out
 
     def _compiled_lowest(self, machines: Sequence[tuple[RobotParams, Mechanism]]) -> np.ndarray:
-        """(M,) :meth:`lowest` of valid machines by the numba pass (-inf where the kernel
-        cannot evaluate one, as :func:`~stewart_pin.modes.frequencies_batch`), in chunks of
-        :data:`SCREEN_CHUNK` machines (the kernel's outputs, 19 N x 9 x 4 values per
-        machine, then stay small and in cache)."""
-        from ..modes import _rest_motion  # the samples frequencies_batch uses
-
-        rest = _rest_motion(self.poses, True)
-        return np.concatenate([self._chunk_lowest(machines[i:i + SCREEN_CHUNK], rest)
-                               for i in range(0, len(machines), SCREEN_CHUNK)])
-
-    def _chunk_lowest(self, machines, rest) -> np.ndarray:
-        from .. import fused
+        """(M,) :meth:`lowest` of valid machines by the numba pass (one call for all)."""
+        from .._rest_kernel import lowest_frequencies
         from ..errors import KinematicsError
-        from ..modes import _FD_STEP, electric_stiffness
-        from . import _constraints_kernel as ck
+        from ..modes import _rest_inputs, electric_stiffness
 
-        N = len(self.poses)
-        res = fused.actuator_forces_batch([mech for _, mech in machines], rest[0], None, rest[1], on_error="mark")
-        out = np.full(len(machines), -np.inf)
-        ok = np.flatnonzero(res.valid)
-        if not len(ok):
-            return out
-        k = np.stack([electric_stiffness(machines[m][0], machines[m][1], res.lengths[m, :N, :6]) for m in ok])
-        mechs = [machines[m][1] for m in ok]
-        stack = lambda f: np.ascontiguousarray(np.stack([f(mech) for mech in mechs]), dtype=float)  # noqa: E731
-        low = ck.lowest_frequencies(np.ascontiguousarray(res.forces[ok]), N, _FD_STEP, *self._motion,
-                                    stack(lambda mech: mech.zh), stack(lambda mech: mech.base_joints[:6]),
-                                    stack(lambda mech: mech.platform_joints[:6]), np.ascontiguousarray(k))
-        if np.isnan(low).any():
+        mechs = [mech for _, mech in machines]
+        s, lengths, fpn, kpn, errors = _rest_inputs(mechs, self.poses)
+        M, N = len(mechs), len(self.poses)
+        k = np.zeros((M, N, 6))
+        for m, (params, mech) in enumerate(machines):
+            if m not in errors:
+                k[m] = electric_stiffness(params, mech, lengths[m, :, :6])
+        out = np.full(M, -np.inf)
+        status = np.zeros((M, 3), dtype=np.int64)
+        lowest_frequencies(self.poses, self._order, s.base, s.plat, s.xax, s.zh, s.mc, s.cc, s.mp, s.cpis,
+                           s.inertia, s.load_m, s.load_c, s.load_I, s.grav, s.fp_const, fpn, kpn, s.drive,
+                           1e-6, k, out, status)
+        out[list(errors)] = -np.inf
+        out[status[:, 0] != 0] = -np.inf
+        if np.isnan(out).any():
             raise KinematicsError("natural modes: the mass matrix is not positive definite at some "
                                   "pose (a singular pose?)")
-        out[ok] = low
         return out
 
     def lowest_of_designs(self, params: RobotParams, designs: Sequence[dict]) -> np.ndarray:
