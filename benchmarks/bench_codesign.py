@@ -28,7 +28,8 @@ and ``[limits] natural_frequency``), the eight variables of docs/codesign.md dra
 random in their box (feasible and infeasible machines), the checked poses of ``stewart-pin
 check`` (home and the six trajectories at 1 kHz and at the co-design rate); its parts
 (forces: ``MachineEvaluator.population``; the feasibility constraints by the compiled pass
-and by the numpy route; the frequency screen compiled and by ``modes.frequencies_batch``;
+and by the numpy route; the frequency screen by the compiled rest linearization and by
+``modes.frequencies_batch``;
 the drive figures ``motor``, ``electric_energy``, ``rms_torque``; the objectives) and
 the ratio of the whole candidate to the kernel-only one (build + batch above), with the
 load average. Best of several repeats (the machine may be shared); BLAS limited to one thread.
@@ -126,13 +127,14 @@ def whole_candidate(rate: float, n: int, repeat: int, kernel_ms: float) -> dict[
           f"at random, {n} candidates, {int((G <= 0).all(axis=1).sum())} feasible; load average "
           f"{load[0]:.2f} {load[1]:.2f} {load[2]:.2f})")
     print(f"constraints: {', '.join(mc.names)} over {mc.n_poses} checked poses; natural frequency over "
-          f"{len(screen.poses)} screened poses x 19 rest-dynamics samples = {19 * len(screen.poses)} kernel "
-          f"samples per candidate; objectives {', '.join(WHOLE_OBJECTIVES)}")
+          f"{len(screen.poses)} screened poses per candidate (compiled: one rest linearization per pose, "
+          f"the lowest eigenvalue where it could be the lowest; numpy: 19 rest-dynamics kernel samples per "
+          f"pose and eigh); objectives {', '.join(WHOLE_OBJECTIVES)}")
     rows = [("whole   batch_objectives, every constraint", "whole"),
             ("  forces  MachineEvaluator.population (build + kernel)", "forces"),
             ("  feasibility constraints, compiled pass", "constraints"),
             ("  feasibility constraints, numpy route", "constraints numpy"),
-            ("  natural frequency screen, compiled spectra", "frequency"),
+            ("  natural frequency screen, compiled rest pass", "frequency"),
             ("  natural frequency screen, modes.frequencies_batch", "frequency numpy"),
             ("  drive figures (sizing.drive_objectives)", "drive"),
             ("  objective cost", "objectives")]
