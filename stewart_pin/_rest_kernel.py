@@ -352,19 +352,20 @@ def _pose_matrices(m, k, X, RE, base, plat, xax, zh, mc, cc, mp, cpis, inertia, 
 
 @_jit
 def _scratch(L):
+    """The working arrays of :func:`_pose_matrices`: lg (L, 16), As (6, 6), piv (6,), rhs (6,)."""
     return np.empty((L, 16)), np.empty((6, 6)), np.empty(6, dtype=np.int64), np.empty(6)
 
 
 @_jit_bare
-def _solved(As, piv, W, Em, add, JL, dm, out, col):
-    """``out = A_s^-1 W T_E + add`` (``add`` (6, 6) itself, or ``diag(dm) J_L`` when ``dm``
-    has 6 entries and ``add`` is ``JL``); ``col`` (6,) working space."""
+def _solved(As, piv, W, Em, out, col):
+    """``out = A_s^-1 W T_E`` (6x6) from the LU of ``A_s`` (:func:`_lu6`); ``col`` (6,)
+    working space."""
     for j in range(6):
         for i in range(6):
             col[i] = W[i, j] if j < 3 else W[i, 3] * Em[0, j - 3] + W[i, 4] * Em[1, j - 3] + W[i, 5] * Em[2, j - 3]
         _lu_solve6(As, piv, col)
         for i in range(6):
-            out[i, j] = col[i] + (dm[i] * JL[i, j] if dm.shape[0] == 6 else add[i, j])
+            out[i, j] = col[i]
 
 
 @_jit
@@ -384,15 +385,19 @@ def rest_terms(X, base, plat, xax, zh, mc, cc, mp, cpis, inertia, load_m, load_c
     RE = np.empty((N, 18))
     _rotations(X, RE)
     Mw, Dw, Dh, Em = np.empty((6, 6)), np.empty((6, 6)), np.empty((6, 6)), np.empty((3, 3))
-    dm, none = np.empty(6), np.empty(0)
+    dm = np.empty(6)
     for m in range(M):
         for k in range(N):
             if not _pose_matrices(m, k, X, RE, base, plat, xax, zh, mc, cc, mp, cpis, inertia, load_m, load_c, load_I,
                                   grav, fp_const, fpn, kpn, drive, singular_tol, True, f0[m, k], JL[m, k], Mw, Dw, Dh, dm,
                                   Em, lengths[m, k], lg, As, piv, rhs, status):
                 break
-            _solved(As, piv, Mw, Em, JL[m, k], JL[m, k], dm, A[m, k], rhs)
-            _solved(As, piv, Dw, Em, Dh, JL[m, k], none, G[m, k], rhs)
+            _solved(As, piv, Mw, Em, A[m, k], rhs)
+            _solved(As, piv, Dw, Em, G[m, k], rhs)
+            for i in range(6):  # A += diag(m_p + m_eq) J_L, G += Dh
+                for j in range(6):
+                    A[m, k, i, j] += dm[i] * JL[m, k, i, j]
+                    G[m, k, i, j] += Dh[i, j]
 
 
 # ----------------------------------------------------------------------------- the spectra

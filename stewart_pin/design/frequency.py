@@ -2,9 +2,9 @@
 
 The lowest natural frequency (:mod:`stewart_pin.modes`) of every candidate, a whole
 population in one compiled call (:mod:`stewart_pin._rest_kernel`: per machine and pose the
-rest linearization ``f0``, ``A``, ``G`` from one pass of the kinematics and one LU, then
-the lowest eigenvalue of the pencil), on a screen of the checked poses: per pose set, evenly spaced poses (at most :data:`SCREEN_POSES`) and the
-:data:`SCREEN_LOWEST` poses of lowest frequency of the description as given; a pose set
+rest linearization from one pass of the kinematics and one LU, ``G`` analytic, then the
+lowest eigenvalue where it could be the lowest), on a screen of the checked poses: per
+pose set, evenly spaced poses (at most :data:`SCREEN_POSES`) and the :data:`SCREEN_LOWEST` poses of lowest frequency of the description as given; a pose set
 that is the same motion as another one at a different sample rate (the standard
 trajectories at 1 kHz and at the co-design rate, :func:`~stewart_pin.design.constraints.checked_pose_sets`:
 the same name and duration, poses within :data:`SAME_MOTION_TOLERANCE` of each other)
