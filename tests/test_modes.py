@@ -389,12 +389,12 @@ REST_POSES = np.array([np.zeros(6), [0.03, -0.02, 0.04, 0.01, -0.02, 0.03], [-0.
 def test_rest_linearization_is_the_kernel_at_rest(name, fum, fum_gas):
     """f0, A (exact: linear in Xddot) and G (analytic) of the compiled pass equal the fused
     kernel's rest-dynamics samples (G by central differences: ~1e-10), for constant
-    pneumatic forces, gas springs (their stiffness in G) and a drive's reflected mass (in A)."""
+    pneumatic forces, gas springs (their stiffness in G) and docs/data/fum_drive.toml's
+    bodies with a drive's reflected mass (in A; the file's drive has none of its own)."""
     from stewart_pin.modes import rest_linearization
 
-    mech = {"fum": fum, "fum_gas": fum_gas}.get(name, fum).mechanism
-    if name == "fum_drive":
-        mech = _with_drive(mech)
+    plain = {"fum": fum, "fum_gas": fum_gas}.get(name) or sp.load(DRIVE_CONFIG)
+    mech = _with_drive(plain.mechanism) if name == "fum_drive" else plain.mechanism
     f0, A, G, lengths = _by_differences(mech, REST_POSES)
     got = rest_linearization([mech], REST_POSES)
     assert got[5] == (None,)
@@ -405,8 +405,8 @@ def test_rest_linearization_is_the_kernel_at_rest(name, fum, fum_gas):
     assert np.max(np.abs(got[4][0] - lengths)) < 1e-14
     np.testing.assert_allclose(got[3][0], jacobian_x(mech, REST_POSES)[:, :6], rtol=1e-12, atol=1e-14)
     if name == "fum_drive":  # m_eq lddot: A grows by diag(m_eq) J_L
-        plain = rest_linearization([fum.mechanism], REST_POSES)[1][0]
-        np.testing.assert_allclose(got[1][0] - plain, 120.0 * got[3][0], rtol=1e-9, atol=1e-9 * np.abs(A).max())
+        without = rest_linearization([plain.mechanism], REST_POSES)[1][0]
+        np.testing.assert_allclose(got[1][0] - without, 120.0 * got[3][0], rtol=1e-9, atol=1e-9 * np.abs(A).max())
 
 
 def test_rest_linearization_marks_a_machine_it_cannot_evaluate(fum):
