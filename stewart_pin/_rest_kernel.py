@@ -190,7 +190,7 @@ def _pose_matrices(m, k, X, RE, base, plat, xax, zh, mc, cc, mp, cpis, inertia, 
     update per leg instead of two rank-1 ones).
 
     ``RE`` (N, 18): ``R`` and ``E`` of the poses, row-major (:func:`_rotations`). ``lg``
-    (L, 16), ``As`` (6, 6), ``piv`` (6,), ``rhs`` (6,): working space. False (and
+    (L, 18), ``As`` (6, 6), ``piv`` (6,), ``rhs`` (6,): working space. False (and
     ``status[m]`` = (code, k, leg)) where the fused kernel would fail."""
     L = base.shape[1]
     re = RE[k]
@@ -209,12 +209,12 @@ def _pose_matrices(m, k, X, RE, base, plat, xax, zh, mc, cc, mp, cpis, inertia, 
     for j in range(3):
         rhs[j], rhs[3 + j] = fa0[j], mo0[j]
     # the load's spatial inertia about P
+    for a in range(3):  # R I into Dw's corner (free until Dw is built)
+        for q in range(3):
+            Dw[a, q] = R[3 * a] * load_I[m, 0, q] + R[3 * a + 1] * load_I[m, 1, q] + R[3 * a + 2] * load_I[m, 2, q]
     for a in range(3):
         for b in range(3):
-            t = 0.0  # I_t = R I R^T
-            for p in range(3):
-                for q in range(3):
-                    t += R[3 * a + p] * load_I[m, p, q] * R[3 * b + q]
+            t = Dw[a, 0] * R[3 * b] + Dw[a, 1] * R[3 * b + 1] + Dw[a, 2] * R[3 * b + 2]  # I_t = R I R^T
             Mw[3 + a, 3 + b] = t + lm * ((rt[0] * rt[0] + rt[1] * rt[1] + rt[2] * rt[2]) * (a == b) - rt[a] * rt[b])
             Mw[a, b] = lm if a == b else 0.0
             Mw[a, 3 + b] = 0.0
@@ -273,6 +273,7 @@ def _pose_matrices(m, k, X, RE, base, plat, xax, zh, mc, cc, mp, cpis, inertia, 
         r[6], r[7], r[8] = u
         r[9], r[10], r[11] = l, kappa, ng
         r[12], r[13], r[14] = h0, fpl, kp
+        r[15], r[16], r[17] = hn[3], hn[4], hn[5]  # R s' x n
         lengths[i] = l
     for i in range(6):  # J_L rows [n_i, (R s'_i x n_i)^T E] (Eq. 7)
         for j in range(3):
@@ -304,7 +305,7 @@ def _pose_matrices(m, k, X, RE, base, plat, xax, zh, mc, cc, mp, cpis, inertia, 
         av = _scale((mp[m, i] - kappa * il) * il, u)
         c3 = -kappa * il * il + (mp[m, i] * il if i >= 6 else 0.0)
         bv = _comb(c3, u, -(s + kp), n)
-        hn = _twist(n, arm)
+        hn = (n[0], n[1], n[2], r[15], r[16], r[17])
         if full:
             _rank1(Dw, -1.0, _twist(av, arm), hn)
             _rank1(Dw, -1.0, hn, _twist(bv, arm))
@@ -352,8 +353,8 @@ def _pose_matrices(m, k, X, RE, base, plat, xax, zh, mc, cc, mp, cpis, inertia, 
 
 @_jit
 def _scratch(L):
-    """The working arrays of :func:`_pose_matrices`: lg (L, 16), As (6, 6), piv (6,), rhs (6,)."""
-    return np.empty((L, 16)), np.empty((6, 6)), np.empty(6, dtype=np.int64), np.empty(6)
+    """The working arrays of :func:`_pose_matrices`: lg (L, 18), As (6, 6), piv (6,), rhs (6,)."""
+    return np.empty((L, 18)), np.empty((6, 6)), np.empty(6, dtype=np.int64), np.empty(6)
 
 
 @_jit_bare
