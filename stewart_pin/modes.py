@@ -195,7 +195,7 @@ def _poses(X) -> np.ndarray:
 def natural_modes(robot: StewartRobot, X, method: ModeMethod = "analytic", *,
                   reflected_mass=None, times=None, check_stroke: bool = True) -> Modes:
     """Natural frequencies and mode shapes of ``robot`` at rest at poses ``X`` (N, 6) (the
-    module's contract), by ``method`` (``"analytic"`` vectorized, ``"pinocchio"`` a loop).
+    module's contract), by ``method`` (``"analytic"`` compiled, ``"pinocchio"`` a loop).
 
     ``reflected_mass`` (6,) kg or None: a drive's reflected inertia added to each
     electric leg by the analytic route (the Pinocchio route reads ``model.armature``).
