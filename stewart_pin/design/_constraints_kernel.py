@@ -29,11 +29,14 @@ import math
 import numba
 import numpy as np
 
-__all__ = ["per_leg_worst", "clearance_worst", "condition_worst", "lowest_frequencies", "STROKE", "UJOINT", "SPHERICAL"]
+__all__ = ["block_worst", "clearance_worst", "lowest_frequencies", "STROKE", "UJOINT", "SPHERICAL", "CONDITION"]
 
-STROKE, UJOINT, SPHERICAL = 0, 1, 2
+STROKE, UJOINT, SPHERICAL, CONDITION = 0, 1, 2, 3
+"""The constraints of :func:`block_worst`: a leg's stroke, its universal- and spherical-joint
+angles, the condition number of a candidate's electric legs."""
 
 _jit = numba.njit(cache=True, error_model="numpy", nogil=True)
+_inline = numba.njit(cache=True, error_model="numpy", nogil=True, inline="always")  # no call (nor array refcounts)
 
 
 @_jit
@@ -67,15 +70,6 @@ def _crosses(v, limit, lower):
     """``_BlockBounds._crosses``: whether the bound ``v`` could cross ``limit``."""
     tol = 1e-9 * max(1.0, abs(limit))
     return v < limit + tol if lower else v > limit - tol
-
-
-@_jit
-def _push(stack, top, g, child, count):
-    """Node ``g``'s sub-blocks onto ``stack`` above ``top``: the new top."""
-    for c in range(count[g]):
-        stack[top] = child[g] + c
-        top += 1
-    return top
 
 
 @_jit
@@ -119,34 +113,6 @@ def _leg_bound(kind, g, leg, rep, centre, dP, dR, P, R, base, plat, lmin, lmax, 
 
 
 @_jit
-def per_leg_worst(kind, lower, thr, slots, per, roots, stack_size, rep, centre, dP, dR, child, count, P, R,
-                  base, plat, lmin, lmax, home):
-    """(M,) the worst bound of a per-leg constraint ``kind`` (:data:`STROKE`,
-    :data:`UJOINT`, :data:`SPHERICAL`) per candidate over the designed legs ``slots`` of
-    each (flat leg ``per m + slot``), from the nodes ``roots`` down (``_BlockBounds._per_leg``)."""
-    M = thr.shape[0]
-    out = np.empty(M)
-    stack = np.empty(stack_size, dtype=np.int64)
-    for m in range(M):
-        worst = math.inf if lower else -math.inf
-        for r in range(roots.shape[0]):
-            for s in range(slots.shape[0]):
-                leg = per * m + slots[s]
-                stack[0] = roots[r]
-                top = 1
-                while top > 0:
-                    top -= 1
-                    g = stack[top]
-                    v = _leg_bound(kind, g, leg, rep, centre, dP, dR, P, R, base, plat, lmin, lmax, home)
-                    if count[g] > 0 and _crosses(v, thr[m], lower):
-                        top = _push(stack, top, g, child, count)
-                    else:
-                        worst = _worse(worst, v, lower)
-        out[m] = worst
-    return out
-
-
-@_jit
 def _interval_distance(r0, r1, r2, ni, nj, a0, a1, b0, b1):
     """``feasibility.interval_distance`` of two segments (scalars, the same steps)."""
     b = ni[0] * nj[0] + ni[1] * nj[1] + ni[2] * nj[2]
@@ -180,63 +146,6 @@ def _body(shape, length, k):
     if k == 0:
         return 0.0, shape[1], shape[0]
     return length - shape[3], length, shape[2]
-
-
-@_jit
-def clearance_worst(lower, screen, thr, first, second, per, roots, stack_size, rep, centre, dP, dR, child, count, P, R,
-                    base, plat, shapes):
-    """(M,) the smallest clearance bound per candidate over the leg pairs ``first[q]``,
-    ``second[q]`` (slots) of each, from the nodes ``roots`` down: at a root the two legs'
-    whole axes (``screen``; else the four body pairs at once: the exact values at single
-    samples), where that could cross the four body pairs, and each body pair that could
-    cross refined on its own (``_BlockBounds._clearance``)."""
-    M = thr.shape[0]
-    out = np.empty(M)
-    stack = np.empty(stack_size, dtype=np.int64)
-    bodies = np.empty(stack_size, dtype=np.int64)
-    for m in range(M):
-        worst = math.inf
-        for r in range(roots.shape[0]):
-            g0 = roots[r]
-            for q in range(first.shape[0]):
-                i, j = per * m + first[q], per * m + second[q]
-                si, sj = shapes[i], shapes[j]
-                li, ni, _, dsi, dni, _ = _leg_state(g0, i, rep, centre, dP, dR, P, R, base, plat)
-                lj, nj, _, dsj, dnj, _ = _leg_state(g0, j, rep, centre, dP, dR, P, R, base, plat)
-                mi, mj = _moves(si, li, dsi, dni), _moves(sj, lj, dsj, dnj)
-                r0, r1, r2 = base[i, 0] - base[j, 0], base[i, 1] - base[j, 1], base[i, 2] - base[j, 2]
-                axis = _interval_distance(r0, r1, r2, ni, nj, _nmin(0.0, li - si[3]), _nmax(li, si[1]),
-                                          _nmin(0.0, lj - sj[3]), _nmax(lj, sj[1]))
-                v = (axis - _nmax(si[0], si[2]) - _nmax(sj[0], sj[2]) - _nmax(mi[0], mi[1])
-                     - _nmax(mj[0], mj[1]))
-                if screen and not _crosses(v, thr[m], lower):
-                    worst = _worse(worst, v, lower)
-                    continue
-                top, cur = 0, g0
-                for body in range(4):  # the body pair 2 k_i + k_j at the root
-                    stack[top], bodies[top] = g0, body
-                    top += 1
-                while top > 0:
-                    top -= 1
-                    g, body = stack[top], bodies[top]
-                    ki, kj = body // 2, body % 2
-                    if g != cur:  # the legs at this node (the root's are at hand)
-                        cur = g
-                        li, ni, _, dsi, dni, _ = _leg_state(g, i, rep, centre, dP, dR, P, R, base, plat)
-                        lj, nj, _, dsj, dnj, _ = _leg_state(g, j, rep, centre, dP, dR, P, R, base, plat)
-                        mi, mj = _moves(si, li, dsi, dni), _moves(sj, lj, dsj, dnj)
-                    a0, a1, ri = _body(si, li, ki)
-                    b0, b1, rj = _body(sj, lj, kj)
-                    v = (_interval_distance(r0, r1, r2, ni, nj, a0, a1, b0, b1) - ri - rj
-                         - mi[ki] - mj[kj])
-                    if count[g] > 0 and _crosses(v, thr[m], lower):
-                        for c in range(count[g]):
-                            stack[top], bodies[top] = child[g] + c, body
-                            top += 1
-                    else:
-                        worst = _worse(worst, v, lower)
-        out[m] = worst
-    return out
 
 
 @_jit
@@ -315,28 +224,193 @@ def _cond_bound(g, m, per, rep, centre, dP, dR, P, R, base, plat, lc, J):
 
 
 @_jit
-def condition_worst(thr, per, roots, stack_size, rep, centre, dP, dR, child, count, P, R, base, plat, lc):
-    """(M,) the largest condition-number bound per candidate from the nodes ``roots``
-    down (``MachineConstraints._condition``; an upper-bounded constraint)."""
+def _improves(v, worst, lower):
+    """Whether a block with bound ``v`` could still make the running ``worst`` worse (a
+    bound is attained no better than it: lower bound v < worst, upper v > worst)."""
+    return v < worst if lower else v > worst
+
+
+@_inline
+def _refines(g, v, limit, lower, worst, count):
+    """Whether node ``g`` with bound ``v`` is replaced by its sub-blocks: it has some, its
+    bound could cross the threshold and could still change the worst found so far."""
+    return count[g] > 0 and _crosses(v, limit, lower) and _improves(v, worst, lower)
+
+
+@_inline
+def _insert(stack, values, bottom, top, g, v, lower):
+    """Push node ``g`` with bound ``v`` onto ``stack[bottom:top]`` kept ordered so that
+    the worst bound is on top (popped first): the new top."""
+    i = top
+    while i > bottom and (values[i - 1] < v if lower else values[i - 1] > v):
+        stack[i], values[i] = stack[i - 1], values[i - 1]
+        i -= 1
+    stack[i], values[i] = g, v
+    return top + 1
+
+
+@_inline
+def _root_order(bounds, lower):
+    """The root items' indices, the worst bound first (NaN last: it sticks anyway)."""
+    return np.argsort(bounds) if lower else np.argsort(-bounds)
+
+
+@_jit
+def block_worst(kind, lower, thr, slots, per, roots, stack_size, rep, centre, dP, dR, child, count, P, R,
+                base, plat, lmin, lmax, home, lc):
+    """(M,) the worst bound per candidate of constraint ``kind`` over its items, from the
+    nodes ``roots`` down: the designed legs ``slots`` of each candidate (flat leg ``per m
+    + slot``) of a per-leg constraint (``_BlockBounds._per_leg``), or the candidate's
+    electric legs at once (:data:`CONDITION`, ``slots`` one entry, an upper-bounded
+    constraint: ``MachineConstraints._condition``).
+
+    A branch and bound over the numpy route's refinement: a node is refined only where
+    its bound could cross the threshold (as the numpy route) AND could still be worse
+    than the worst value found so far; the root items are visited worst bound first,
+    each node's sub-blocks worst first. The result is the numpy route's: where the worst
+    sample value crosses the threshold every sample worse than the running worst is
+    reached (its blocks' bounds are at least as bad), so it is that sample's value; else
+    the running worst never crosses it and the refinement is the numpy route's."""
     M = thr.shape[0]
+    S = slots.shape[0]
+    n_items = roots.shape[0] * S
     out = np.empty(M)
     stack = np.empty(stack_size, dtype=np.int64)
+    values = np.empty(stack_size)
+    bounds = np.empty(n_items)
     J = np.empty((6, 6))
     for m in range(M):
-        worst = -math.inf
+        worst = math.inf if lower else -math.inf
         for r in range(roots.shape[0]):
-            stack[0] = roots[r]
+            for s in range(S):
+                bounds[r * S + s] = (_cond_bound(roots[r], m, per, rep, centre, dP, dR, P, R, base, plat, lc, J) if kind == CONDITION
+                                    else _leg_bound(kind, roots[r], per * m + slots[s], rep, centre, dP, dR, P, R, base, plat,
+                                                    lmin, lmax, home))
+        for item in _root_order(bounds, lower):
+            leg = per * m + slots[item % S]
+            stack[0], values[0] = roots[item // S], bounds[item]
             top = 1
             while top > 0:
                 top -= 1
-                g = stack[top]
-                v = _cond_bound(g, m, per, rep, centre, dP, dR, P, R, base, plat, lc, J)
-                if count[g] > 0 and _crosses(v, thr[m], False):
-                    top = _push(stack, top, g, child, count)
+                g, v = stack[top], values[top]
+                if _refines(g, v, thr[m], lower, worst, count):
+                    bottom = top
+                    for c in range(count[g]):
+                        cg = child[g] + c
+                        v = (_cond_bound(cg, m, per, rep, centre, dP, dR, P, R, base, plat, lc, J) if kind == CONDITION
+                             else _leg_bound(kind, cg, leg, rep, centre, dP, dR, P, R, base, plat, lmin, lmax, home))
+                        top = _insert(stack, values, bottom, top, cg, v, lower)
                 else:
-                    worst = _worse(worst, v, False)
+                    worst = _worse(worst, v, lower)
         out[m] = worst
     return out
+
+
+@_inline
+def _pair_bound(g, i, j, body, r0, r1, r2, si, sj, rep, centre, dP, dR, P, R, base, plat):
+    """``_BlockBounds._pair_bound``: the bound over node ``g`` of the clearance of body pair
+    ``body`` (``2 k_i + k_j``, k = 0 tube, 1 rod) of flat legs ``i``, ``j``."""
+    li, ni, _, dsi, dni, _ = _leg_state(g, i, rep, centre, dP, dR, P, R, base, plat)
+    lj, nj, _, dsj, dnj, _ = _leg_state(g, j, rep, centre, dP, dR, P, R, base, plat)
+    return _body_bound(body, r0, r1, r2, si, sj, li, ni, dsi, dni, lj, nj, dsj, dnj)
+
+
+@_inline
+def _body_bound(body, r0, r1, r2, si, sj, li, ni, dsi, dni, lj, nj, dsj, dnj):
+    """The body pair's surface distance at the legs' states minus both bodies' displacement bounds."""
+    ki, kj = body // 2, body % 2
+    mi, mj = _moves(si, li, dsi, dni), _moves(sj, lj, dsj, dnj)
+    a0, a1, ri = _body(si, li, ki)
+    b0, b1, rj = _body(sj, lj, kj)
+    return _interval_distance(r0, r1, r2, ni, nj, a0, a1, b0, b1) - ri - rj - mi[ki] - mj[kj]
+
+
+@_jit
+def clearance_worst(lower, screen, thr, first, second, per, roots, stack_size, rep, centre, dP, dR, child, count, P, R,
+                    base, plat, shapes):
+    """(M,) the smallest clearance bound per candidate over the leg pairs ``first[q]``,
+    ``second[q]`` (slots) of each, from the nodes ``roots`` down (``_BlockBounds._clearance``):
+    at a root the two legs' whole axes (``screen``; else the four body pairs at once: the
+    exact values at single samples), where that could cross the four body pairs, and
+    each body pair that could cross refined on its own. The same branch and bound as
+    :func:`block_worst` (an item refined only while it could still be worse than the
+    smallest clearance found so far; the root items smallest axis bound first, a node's
+    sub-blocks smallest first): the numpy route's result."""
+    M = thr.shape[0]
+    Q, n_roots = first.shape[0], roots.shape[0]
+    out = np.empty(M)
+    stack = np.empty(stack_size, dtype=np.int64)
+    bodies = np.empty(stack_size, dtype=np.int64)
+    values = np.empty(stack_size)
+    axes = np.empty(n_roots * Q)
+    # the legs at the roots, once per candidate for all pairs: length, n, ds, dn per (root, slot)
+    st_l = np.empty((n_roots, per))
+    st_n = np.empty((n_roots, per, 3))
+    st_ds = np.empty((n_roots, per))
+    st_dn = np.empty((n_roots, per))
+    for m in range(M):
+        worst = math.inf
+        for r in range(n_roots):
+            for slot in range(per):
+                length, n, _, ds, dn, _ = _leg_state(roots[r], per * m + slot, rep, centre, dP, dR, P, R, base, plat)
+                st_l[r, slot], st_ds[r, slot], st_dn[r, slot] = length, ds, dn
+                st_n[r, slot, 0], st_n[r, slot, 1], st_n[r, slot, 2] = n[0], n[1], n[2]
+            for q in range(Q):
+                a, b = first[q], second[q]
+                i, j = per * m + a, per * m + b
+                si, sj = shapes[i], shapes[j]
+                li, lj = st_l[r, a], st_l[r, b]
+                ni = (st_n[r, a, 0], st_n[r, a, 1], st_n[r, a, 2])
+                nj = (st_n[r, b, 0], st_n[r, b, 1], st_n[r, b, 2])
+                mi, mj = _moves(si, li, st_ds[r, a], st_dn[r, a]), _moves(sj, lj, st_ds[r, b], st_dn[r, b])
+                axis = _interval_distance(base[i, 0] - base[j, 0], base[i, 1] - base[j, 1], base[i, 2] - base[j, 2],
+                                          ni, nj, _nmin(0.0, li - si[3]), _nmax(li, si[1]),
+                                          _nmin(0.0, lj - sj[3]), _nmax(lj, sj[1]))
+                axes[r * Q + q] = (axis - _nmax(si[0], si[2]) - _nmax(sj[0], sj[2]) - _nmax(mi[0], mi[1])
+                                   - _nmax(mj[0], mj[1]))
+        for item in _root_order(axes, lower):
+            r, q = item // Q, item % Q
+            v = axes[item]
+            if screen and not (_crosses(v, thr[m], lower) and _improves(v, worst, lower)):
+                worst = _worse(worst, v, lower)
+                continue
+            a, b = first[q], second[q]
+            i, j = per * m + a, per * m + b
+            si, sj = shapes[i], shapes[j]
+            r0, r1, r2 = base[i, 0] - base[j, 0], base[i, 1] - base[j, 1], base[i, 2] - base[j, 2]
+            g0 = roots[r]
+            ni = (st_n[r, a, 0], st_n[r, a, 1], st_n[r, a, 2])
+            nj = (st_n[r, b, 0], st_n[r, b, 1], st_n[r, b, 2])
+            top = 0
+            for body in range(4):  # the four body pairs at the root
+                bv = _body_bound(body, r0, r1, r2, si, sj, st_l[r, a], ni, st_ds[r, a], st_dn[r, a],
+                                 st_l[r, b], nj, st_ds[r, b], st_dn[r, b])
+                top = _insert_pair(stack, bodies, values, 0, top, g0, body, bv, lower)
+            while top > 0:
+                top -= 1
+                g, body, v = stack[top], bodies[top], values[top]
+                if _refines(g, v, thr[m], lower, worst, count):
+                    bottom = top
+                    for c in range(count[g]):
+                        cg = child[g] + c
+                        top = _insert_pair(stack, bodies, values, bottom, top, cg, body,
+                                           _pair_bound(cg, i, j, body, r0, r1, r2, si, sj, rep, centre, dP, dR,
+                                                       P, R, base, plat), lower)
+                else:
+                    worst = _worse(worst, v, lower)
+        out[m] = worst
+    return out
+
+
+@_inline
+def _insert_pair(stack, bodies, values, bottom, top, g, body, v, lower):
+    """:func:`_insert` of node ``g``'s body pair ``body``."""
+    i = top
+    while i > bottom and (values[i - 1] < v if lower else values[i - 1] > v):
+        stack[i], bodies[i], values[i] = stack[i - 1], bodies[i - 1], values[i - 1]
+        i -= 1
+    stack[i], bodies[i], values[i] = g, body, v
+    return top + 1
 
 
 # ----------------------------------------------------------------------------- the frequency screen

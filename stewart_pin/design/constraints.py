@@ -680,12 +680,13 @@ class MachineConstraints(_BlockBounds):
             first, second, _ = self._pairs[name]
             return ck.clearance_worst(bool(self.lower[k]), not reps, thr, first, second, cand.per, *walk,
                                       legs.base_joints, legs.platform_joints, legs.shapes)
-        if name == "condition_number":
-            return ck.condition_worst(thr, cand.per, *walk, legs.base_joints, legs.platform_joints, legs.lc)
-        kind = {"ujoint_angle": ck.UJOINT, "spherical_angle": ck.SPHERICAL}.get(name, ck.STROKE)
-        return ck.per_leg_worst(kind, bool(self.lower[k]), thr, slots.astype(np.int64), cand.per, *walk,
-                                legs.base_joints, legs.platform_joints, legs.min_length, legs.max_length,
-                                legs.home_directions)
+        kind = {"ujoint_angle": ck.UJOINT, "spherical_angle": ck.SPHERICAL,
+                "condition_number": ck.CONDITION}.get(name, ck.STROKE)
+        if kind == ck.CONDITION:  # one item per candidate: its electric legs
+            slots = np.zeros(1, dtype=np.int64)
+        return ck.block_worst(kind, bool(self.lower[k]), thr, slots.astype(np.int64), cand.per, *walk,
+                              legs.base_joints, legs.platform_joints, legs.min_length, legs.max_length,
+                              legs.home_directions, legs.lc)
 
     def _cond_bound(self, cand: "MachineBatch", lv: _Level, b, m) -> np.ndarray:
         """Bound (I,) of the condition number over blocks ``b`` of candidates ``m`` (class docstring)."""
