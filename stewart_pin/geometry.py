@@ -216,9 +216,10 @@ def machine_scale(params: RobotParams) -> float:
     return round(float(min(sizes[k] / REFERENCE_SIZE[k] for k in REFERENCE_SIZE)), 6)
 
 
-def leg_shapes(params: RobotParams, pwcs: bool | None = None) -> LegShapes:
+def leg_shapes(params: RobotParams, pwcs: bool | None = None, mech: Mechanism | None = None) -> LegShapes:
     """The :class:`LegShapes` of ``params`` (legs 1-6, and 7-9 when the PWCS is used;
-    ``pwcs`` overrides ``params.pwcs.enabled``).
+    ``pwcs`` overrides ``params.pwcs.enabled``). ``mech``: ``mechanism(params, pwcs)``
+    when the caller has it already (not built again).
 
     Keys given in ``[legs]`` / ``[pwcs.legs]`` are used as they are; the defaults follow the
     machine's size ``s`` (:func:`machine_scale`, 1 for the FUM, whose defaults these are):
@@ -234,7 +235,7 @@ def leg_shapes(params: RobotParams, pwcs: bool | None = None) -> LegShapes:
 
     ``LegShapes.is_default`` says which entries are these defaults.
     """
-    mech = mechanism(params, pwcs)
+    mech = mechanism(params, pwcs) if mech is None else mech
     home = np.linalg.norm(home_leg_vectors(mech.base_joints, mech.platform_joints, mech.zh), axis=1)
     scale = machine_scale(params)
     groups = [(params.legs, "electric", slice(0, 6))]

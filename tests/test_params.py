@@ -449,3 +449,67 @@ def test_standard_trajectories_need_the_workspace(default_dict):
         resolve_trajectory("roll", p)
     with pytest.raises(ConfigError, match=r"^\[workspace\]: a standard trajectory needs \[workspace\]"):
         standard_trajectories(p)
+
+
+def _whole_route(params, values):
+    """The description with ``values`` set by dotted key, validated by params_from_dict
+    from a deep copy (what with_values did before it re-read only the changed tables)."""
+    raw = copy.deepcopy(dict(params.raw))
+    for key, value in values.items():
+        *path, leaf = key.split(".")
+        table = raw
+        for part in path:
+            table = table.setdefault(part, {})
+        if leaf in {"geometry": ("rb", "db", "rp", "dp"), "pwcs": ("rb", "rp", "alpha_deg", "beta_deg")}.get(
+                ".".join(path), ()):
+            table.pop("base_joints", None)
+            table.pop("platform_joints", None)
+        table[leaf] = value
+    return params_from_dict(raw)
+
+
+def _outcome(fn):
+    try:
+        p = fn()
+    except ConfigError as exc:
+        return "error", str(exc)
+    return "ok", p
+
+
+@pytest.mark.parametrize("values, valid", [
+    ({"pwcs.enabled": True, "geometry.zh": 2.2, "geometry.rb": 1.9, "pwcs.rp": 0.8, "pwcs.force": 12000.0}, True),
+    ({"legs.cylinder_mass": 40.0, "payload.mass": 900.0}, True),
+    ({"limits.clearance": 0.02, "workspace.surge.range": 0.3}, True),
+    ({"limits.natural_frequency": 10.0, "drive.screw_lead": 0.02}, True),
+    ({"geometry.zh": 0.5}, False),                                  # legs too short at home (the assembly check)
+    ({"geometry.zh": 2.2, "pwcs.force": -1.0}, False),              # the pwcs reader's error
+    ({"geometry.stroke": -1.0, "pwcs.force": -1.0}, False),         # the first table's error, as the whole route
+    ({"payload.mass": -5.0, "limits.clearance": -1.0}, False),     # a body's error before the limits'
+    ({"geometry.foo": 1.0}, False),                                 # unknown key in a table
+    ({"foo.bar": 1.0}, False),                                      # unknown table: the whole route
+])
+def test_with_values_equals_the_whole_route(default_params, values, valid):
+    """with_values re-reads only the tables a change feeds; the result (every part, its
+    raw description, its mechanism) or the error is params_from_dict's of the whole."""
+    from stewart_pin.geometry import mechanism
+    from stewart_pin.params import params_to_dict
+
+    base = default_params if "drive.screw_lead" not in values else load_params(
+        str(__import__("pathlib").Path(__file__).parents[1] / "docs" / "data" / "fum_drive.toml"))
+    before = copy.deepcopy(params_to_dict(base))
+    got, ref = _outcome(lambda: base.with_values(values)), _outcome(lambda: _whole_route(base, values))
+    assert got[0] == ref[0] == ("ok" if valid else "error"), (got, ref)
+    assert params_to_dict(base) == before  # the base description is untouched
+    if got[0] == "error":
+        assert got[1] == ref[1]
+        return
+    new, old = got[1], ref[1]
+    assert params_to_dict(new) == params_to_dict(old)
+    for part in ("geometry", "legs", "payload", "platform", "pwcs", "workspace", "limits", "cueing", "drive",
+                 "control", "stiffness"):
+        assert repr(getattr(new, part)) == repr(getattr(old, part)), part
+    np.testing.assert_array_equal(new.gravity, old.gravity)
+    if new.pwcs is not None:
+        a, b = mechanism(new, pwcs=True), mechanism(old, pwcs=True)
+        for f in ("base_joints", "platform_joints", "ujoint_axes", "min_length", "max_length"):
+            np.testing.assert_array_equal(getattr(a, f), getattr(b, f))

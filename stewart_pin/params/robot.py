@@ -4,6 +4,7 @@ whole (coincident joints, home leg lengths, gas volumes)."""
 from __future__ import annotations
 
 import copy
+import functools
 import sys
 from dataclasses import dataclass, field
 from importlib import resources
@@ -98,13 +99,27 @@ class RobotParams:
         ``"pwcs.gas.pressure"``, ``"geometry.zh"``, ...; the keys of ``docs/config.md``),
         re-validated from the raw description: a bad key or value raises
         :class:`~stewart_pin.errors.ConfigError` naming it. Setting a circle parameter of ``[geometry]`` or
-        ``[pwcs]`` (``rb``, ``rp``, ...) drops that section's explicit joints."""
-        raw = copy.deepcopy(dict(self.raw))
+        ``[pwcs]`` (``rb``, ``rp``, ...) drops that section's explicit joints.
+
+        Only what the changed tables feed is read again (:data:`_SECTION_INPUTS`; the
+        whole-description checks when ``[geometry]`` or ``[pwcs]`` changed), in the order
+        of :func:`params_from_dict`, so the result and the first error are its own (the
+        tests compare both); the other sections are this description's. The new ``raw``
+        copies the changed tables and shares the others with this one's (never changed
+        in place). A key outside the known tables, or at the top level, takes the whole
+        :func:`params_from_dict`."""
+        raw = dict(self.raw)
+        copied: set[int] = {id(raw)}
+        changed: set[str] = set()
         for key, value in values.items():
             *path, leaf = str(key).split(".")
             table = raw
             for depth, part in enumerate(path):
-                table = table.setdefault(part, {})
+                child = table.setdefault(part, {})
+                if isinstance(child, dict) and id(child) not in copied:  # copy on write
+                    child = table[part] = dict(child)
+                    copied.add(id(child))
+                table = child
                 if not isinstance(table, dict):
                     raise ConfigError(f"{'.'.join(path[:depth + 1])}: is not a table, cannot set {key}")
             if not leaf or not all(path):
@@ -113,8 +128,20 @@ class RobotParams:
                 table.pop("base_joints", None)
                 table.pop("platform_joints", None)
             table[leaf] = value
-        return params_from_dict(raw)
+            changed.add(path[0] if path else "")
+        if changed <= set(_SECTIONS):
+            return _read_description(raw, self, changed)
+        return params_from_dict(copy.deepcopy(raw))
 
+
+_SECTIONS = ("geometry", "legs", "drive", "payload", "platform", "pwcs", "workspace", "limits", "cueing", "control")
+"""The tables :meth:`RobotParams.with_values` re-reads on their own."""
+_SECTION_INPUTS = {"geometry": {"geometry"}, "stiffness": {"legs", "drive", "geometry"}, "legs": {"legs"},
+                   "payload": {"payload"}, "platform": {"platform"}, "pwcs": {"pwcs"}, "workspace": {"workspace"},
+                   "limits": {"limits", "pwcs"}, "cueing": {"cueing"}, "drive": {"drive", "geometry"},
+                   "control": {"control"}, "assembly": {"geometry", "pwcs"}}
+"""What each part of :class:`RobotParams` is read from (the stiffness also whenever the
+drive is read again: their tables share keys that the first reader marks as used)."""
 
 
 def params_from_dict(data: Mapping[str, Any]) -> RobotParams:
@@ -122,34 +149,52 @@ def params_from_dict(data: Mapping[str, Any]) -> RobotParams:
 
     Raises :class:`~stewart_pin.errors.ConfigError` naming the first offending field.
     """
+    return _read_description(copy.deepcopy(dict(data)))
+
+
+def _read_description(data: dict[str, Any], base: RobotParams | None = None,
+                      changed: set[str] | frozenset = frozenset()) -> RobotParams:
+    """:func:`params_from_dict` of ``data`` (kept as ``raw``, not copied); with ``base``
+    the parts of :data:`_SECTION_INPUTS` whose tables are not in ``changed`` are base's
+    (``data`` is base's raw description with the tables ``changed`` changed)."""
+    def again(part: str) -> bool:
+        return base is None or bool(_SECTION_INPUTS[part] & changed)
+
     top = Section(data, "")
     name = top.raw("name")
     if not isinstance(name, str) or not name.strip():
         raise ConfigError(f"name: must be a non-empty string, got {name!r}")
     gravity = top.array("gravity", (3,), default=[0.0, 0.0, -9.81])
-    geometry = read_geometry(top.table("geometry"))
+    geometry = read_geometry(top.table("geometry")) if again("geometry") else base.geometry
     legs_sec = top.table("legs")
     drive_sec = top.table("drive") if top.has("drive") else None
-    stiffness = read_leg_stiffness(legs_sec, drive_sec)
-    legs = read_leg_bodies(legs_sec)
-    payload = read_rigid_body(top.table("payload"), positive_mass=True)
-    platform = read_rigid_body(top.table("platform"), positive_mass=False)
+    stiffness = read_leg_stiffness(legs_sec, drive_sec) if again("stiffness") else base.stiffness
+    legs = read_leg_bodies(legs_sec) if again("legs") else base.legs
+    payload = read_rigid_body(top.table("payload"), positive_mass=True) if again("payload") else base.payload
+    platform = read_rigid_body(top.table("platform"), positive_mass=False) if again("platform") else base.platform
     top.allow("pwcs", "workspace", "limits")
-    pwcs = read_pwcs(top.table("pwcs")) if top.has("pwcs") else None
-    workspace = read_workspace(top.table("workspace")) if top.has("workspace") else None
-    limits = read_limits(top.table("limits"), pwcs) if top.has("limits") else Limits()
+    pwcs = (read_pwcs(top.table("pwcs")) if top.has("pwcs") else None) if again("pwcs") else base.pwcs
+    workspace = ((read_workspace(top.table("workspace")) if top.has("workspace") else None)
+                 if again("workspace") else base.workspace)
+    limits = ((read_limits(top.table("limits"), pwcs) if top.has("limits") else Limits())
+              if again("limits") else base.limits)
     top.allow("cueing")
-    cueing = read_cueing(top.table("cueing")) if top.has("cueing") else Cueing()
+    cueing = (read_cueing(top.table("cueing")) if top.has("cueing") else Cueing()) if again("cueing") else base.cueing
     top.allow("drive")
-    drive = read_drive(drive_sec, geometry.stroke + geometry.dead_length) if drive_sec is not None else None
+    drive = ((read_drive(drive_sec, geometry.stroke + geometry.dead_length) if drive_sec is not None else None)
+             if again("drive") else base.drive)
     top.allow("control")
-    control = read_control(top.table("control")) if top.has("control") else Control()
+    control = ((read_control(top.table("control")) if top.has("control") else Control())
+               if again("control") else base.control)
+    if base is not None:
+        top.used.update(data)  # every table was read once already (base), unknown keys take the whole route
     top.finish()
     params = RobotParams(
         name, gravity, geometry, legs, payload, platform, pwcs, workspace, limits, cueing,
-        drive=drive, control=control, raw=copy.deepcopy(dict(data)), stiffness=stiffness,
+        drive=drive, control=control, raw=data, stiffness=stiffness,
     )
-    _check_assembly(params)
+    if again("assembly"):
+        _check_assembly(params)
     return params
 
 
@@ -160,6 +205,12 @@ def _norm(v: np.ndarray) -> np.ndarray:
 
 def _metres(x: float) -> str:
     return f"{x:.4f}" if abs(x) < 1e9 else f"{x:.4g}"
+
+
+@functools.lru_cache(maxsize=None)
+def _pairs(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """``np.triu_indices(n, 1)``, once per n."""
+    return np.triu_indices(n, 1)
 
 
 def _check_assembly(p: RobotParams) -> None:
@@ -175,7 +226,7 @@ def _check_joints_and_lengths(p: RobotParams) -> None:
     plat = np.vstack([g.platform_joints, *(pw.platform_joints for pw in pneumatic)])
     for pts, what in ((base, "base_joints"), (plat, "platform_joints")):
         d = _norm(pts[:, None, :] - pts[None, :, :])
-        i, j = np.triu_indices(len(pts), 1)
+        i, j = _pairs(len(pts))
         close = d[i, j] < _MIN_JOINT_SEPARATION
         if np.any(close):
             a, b = i[close][0], j[close][0]
