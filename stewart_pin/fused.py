@@ -127,19 +127,18 @@ def _run(s: _Stack, X, Xd, Xdd, ext, fpn, singular_tol: float, full: bool, F, le
 
 
 def _evaluate(mechanisms: Sequence[Mechanism], X, Xdot, Xddot, external_wrench, reactions: bool,
-              singular_tol: float, stroke_tol: float | None = None, condition: bool = False):
+              singular_tol: float, stroke_tol: float | None = None, condition: bool = False, out=None):
     """Kernel outputs (M, N, L) for the validated motion; ``failed``: the indices of the
     mechanisms the kernel could not finish (zero length, singular pose), ``gas_errors``:
     {index: message} of those whose gas law failed (a gas volume <= 0); ``stroke`` (M, 2)
     the first (sample, leg) outside the stroke +- ``stroke_tol`` (-1: none; not checked
-    with None); ``cond`` (M, N) the condition-number bounds (``condition``, else None)."""
+    with None); ``cond`` (M, N) the condition-number bounds (``condition``, else None); ``out``:
+    the (F, lengths, speeds, accelerations) arrays to write into (:func:`_out_arrays`), else new ones."""
     s = _stack(mechanisms)
     M, N, L = len(mechanisms), X.shape[0], s.base.shape[1]
     ext = _NO_EXT if external_wrench is None else external_wrench
-    F = np.empty((M, N, L))
-    lengths = np.empty((M, N, L))
-    speeds = np.empty((M, N, L))
-    accels = np.empty((M, N, L))
+    F, lengths, speeds, accels = (tuple(np.empty((M, N, L)) for _ in range(4)) if out is None
+                                  else _out_arrays(out, (M, N, L)))
     sph = np.empty((M, N, L, 3)) if reactions else _NO_REACTIONS
     MB = np.empty((M, N, L, 3)) if reactions else _NO_REACTIONS
     fpn = _NO_FPN
@@ -167,6 +166,20 @@ def _evaluate(mechanisms: Sequence[Mechanism], X, Xdot, Xddot, external_wrench, 
     failed.update(np.flatnonzero(status[:, 0]).tolist())
     return (F, lengths, speeds, accels, sph, MB, sorted(failed - set(gas_errors)), gas_errors, stroke,
             cond if condition else None)
+
+
+def _out_arrays(out, shape: tuple[int, int, int]) -> tuple[np.ndarray, ...]:
+    """The four output arrays ``out`` of :func:`actuator_forces_batch`, each checked to be a
+    writable C-contiguous float64 array of ``shape`` (what the kernel writes into)."""
+    out = tuple(out)
+    if len(out) != 4:
+        raise KinematicsError(f"out: must be 4 arrays (forces, lengths, speeds, accelerations), got {len(out)}")
+    for name, a in zip(("forces", "lengths", "speeds", "accelerations"), out):
+        if not (isinstance(a, np.ndarray) and a.dtype == np.float64 and a.shape == shape
+                and a.flags.c_contiguous and a.flags.writeable):
+            raise KinematicsError(f"out: {name} must be a writable C-contiguous float64 array of shape {shape}, "
+                                  f"got {getattr(a, 'shape', type(a).__name__)}")
+    return out
 
 
 def _reference(mech: Mechanism, X, Xdot, Xddot, external_wrench, times, singular_tol):
@@ -293,7 +306,7 @@ class BatchForces:
 
 def actuator_forces_batch(mechanisms: Sequence[Mechanism], X, Xdot=None, Xddot=None, *,
                           times=None, external_wrench=None, singular_tol: float = 1e-6,
-                          on_error: Literal["raise", "mark"] = "raise") -> BatchForces:
+                          on_error: Literal["raise", "mark"] = "raise", out=None) -> BatchForces:
     """Leg forces, lengths and speeds of M mechanisms along ONE motion, in one call.
 
     ``mechanisms``: M :class:`Mechanism` with the same number of legs L; everything else
@@ -317,6 +330,11 @@ def actuator_forces_batch(mechanisms: Sequence[Mechanism], X, Xdot=None, Xddot=N
     message in ``errors[m]`` and sets that mechanism's rows to NaN (for optimizers, which
     count it as infeasible). Stroke limits are not checked here: compare ``lengths`` with
     each mechanism's ``min_length``/``max_length``.
+
+    ``out``: four writable C-contiguous float64 arrays (M, N, L) (forces, lengths, speeds,
+    accelerations; e.g. consecutive rows of a whole population's arrays) that the result
+    is written into and whose views it returns (KinematicsError otherwise); default new
+    arrays.
     """
     if on_error not in ("raise", "mark"):
         raise KinematicsError(f"on_error: must be 'raise' or 'mark', got {on_error!r}")
@@ -326,7 +344,7 @@ def actuator_forces_batch(mechanisms: Sequence[Mechanism], X, Xdot=None, Xddot=N
     X, Xdot, Xddot = motion_samples(X, Xdot, Xddot, times)
     ext = analytic.check_external_wrench(external_wrench, X.shape[0])
     F, lengths, speeds, accels, _, _, failed, gas_errors, _, _ = _evaluate(mechanisms, X, Xdot, Xddot, ext,
-                                                                           False, singular_tol)
+                                                                           False, singular_tol, out=out)
     errors: list[str | None] = [gas_errors.get(j) for j in range(len(mechanisms))]
     for j in failed:
         try:

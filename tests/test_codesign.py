@@ -290,3 +290,30 @@ def test_pinocchio_method_budget():
     assert kernel.seconds - pairs == pytest.approx(100 * 50 * 1910 * MACHINE_SAMPLE_SECONDS)
     assert own.seconds - pairs == pytest.approx(100 * 50 * (1910 * PINOCCHIO_SAMPLE_SECONDS + PINOCCHIO_MODEL_SECONDS))
     assert "by --method pinocchio" in own.time_rule() and "per candidate's model" in own.time_rule()
+
+
+def test_population_written_in_place_equals_the_batch_of_each_candidate(robot, trajs, monkeypatch):
+    """MachineEvaluator.population: the kernel's chunks write into the population's arrays
+    (chunks of 2 here, so they split the candidates); each valid candidate's forces, speeds
+    and accelerations equal its own actuator_forces_batch bit for bit, an invalid one's
+    are zero, and its reason is the validation's."""
+    from stewart_pin.design import machine
+    from stewart_pin.fused import actuator_forces_batch
+
+    monkeypatch.setattr(machine, "KERNEL_CHUNK", 2)
+    designs = [GEOMETRY[0], {"geometry.zh": 0.5}, GEOMETRY[1], GEOMETRY[2], {"geometry.zh": 2.2}]
+    ev = MachineEvaluator(robot.params, trajs)
+    pop = ev.population(designs)
+    assert pop.valid.tolist() == [True, False, True, True, True]
+    assert "geometry" in pop.reasons[1] and pop.reasons[0] is None
+    edges = np.cumsum([0] + [t.n_samples for t in trajs])
+    for i, design in enumerate(designs):
+        for k in range(len(trajs)):
+            got = (pop.forces[k][i], pop.speeds[k][i], pop.accelerations[k][i])
+            if not pop.valid[i]:
+                assert all(np.all(a == 0.0) for a in got)
+                continue
+            ref = actuator_forces_batch([ev.machine(design)[1]], *ev._motion)
+            a, b = edges[k], edges[k + 1]
+            for g, r in zip(got, (ref.forces, ref.speeds, ref.accelerations)):
+                np.testing.assert_array_equal(g, r[0, a:b, :6])

@@ -246,3 +246,20 @@ def test_extremes_of_mirror_legs_do_not_depend_on_round_off():
         assert extreme_index(g, "max") == (0, 5)
     g[0, 4] -= 1e-6  # a real difference is not a tie
     assert extreme_index(g, "min") == (0, 4)
+
+
+def test_batch_into_given_arrays_equals_new_arrays():
+    """fused.actuator_forces_batch(out=...) writes the same numbers into the caller's arrays
+    (rows of a larger one here) and returns views of them; a wrong array is refused."""
+    params = sp.load_params("fum")
+    mechs = [mechanism(params.with_values({"geometry.zh": z}), pwcs=True) for z in (2.2, 2.25)]
+    t = standard_trajectories(params.workspace, 20.0)["roll"]
+    ref = fused.actuator_forces_batch(mechs, t.X, t.Xdot, t.Xddot)
+    whole = [np.full((3, t.n_samples, 9), -1.0) for _ in range(4)]
+    got = fused.actuator_forces_batch(mechs, t.X, t.Xdot, t.Xddot, out=[a[1:] for a in whole])
+    for name, a in zip(("forces", "lengths", "speeds", "accelerations"), whole):
+        np.testing.assert_array_equal(a[1:], getattr(ref, name))
+        assert np.shares_memory(getattr(got, name), a) and np.all(a[0] == -1.0)
+    bad = [np.empty((2, t.n_samples, 9)) for _ in range(3)] + [np.empty((2, t.n_samples, 9))[:, :, :6]]
+    with pytest.raises(KinematicsError, match="out: accelerations must be a writable C-contiguous"):
+        fused.actuator_forces_batch(mechs, t.X, t.Xdot, t.Xddot, out=bad)

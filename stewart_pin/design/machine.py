@@ -59,7 +59,8 @@ KERNEL_CHUNK = 16
 @dataclass(frozen=True, eq=False)
 class MachinePopulation:
     """M evaluated candidates: per trajectory ``forces``, ``speeds`` and ``accelerations``
-    (M, N_k, 6) (zero for an invalid candidate), ``valid`` (M,), ``machines`` (validated description,
+    (M, N_k, 6) (zero for an invalid candidate; the analytic route's are views of (M, N, 9)
+    arrays), ``valid`` (M,), ``machines`` (validated description,
     mechanism) of the valid ones in order, ``reasons`` (M,) why a candidate is invalid
     (None when valid)."""
 
@@ -96,11 +97,9 @@ class MachineEvaluator:
 
     def population(self, designs: Sequence[Mapping[str, float]]) -> MachinePopulation:
         """Forces and speeds of the candidates ``designs`` (``{key: value}`` each), the
-        valid ones in one batch of the fused kernel."""
+        valid ones in one batch of the fused kernel (its chunks write into the
+        population's (M, N, 9) arrays; each trajectory's (M, N_k, 6) are views of them)."""
         m = len(designs)
-        forces = [np.zeros((m, n, 6)) for n in self._counts]
-        speeds = [np.zeros((m, n, 6)) for n in self._counts]
-        accels = [np.zeros((m, n, 6)) for n in self._counts]
         valid = np.zeros(m, dtype=bool)
         reasons: list[str | None] = [None] * m
         built: list[tuple[int, tuple[RobotParams, Mechanism]]] = []
@@ -110,7 +109,8 @@ class MachineEvaluator:
             except StewartPinError as exc:
                 reasons[i] = str(exc)
         machines = []
-        if built and self.method == "pinocchio":
+        if self.method == "pinocchio":
+            forces, speeds, accels = ([np.zeros((m, n, 6)) for n in self._counts] for _ in range(3))
             for i, machine in built:
                 try:
                     parts = self._pinocchio(machine[0])
@@ -121,23 +121,31 @@ class MachineEvaluator:
                 machines.append(machine)
                 for k, (f, v, a) in enumerate(parts):
                     forces[k][i], speeds[k][i], accels[k][i] = f, v, a
-        else:
-            for start in range(0, len(built), KERNEL_CHUNK):  # the kernel's outputs stay small, in cache
-                chunk = built[start:start + KERNEL_CHUNK]
-                with np.errstate(all="ignore"):
-                    batch = actuator_forces_batch([mech for _, (_, mech) in chunk], *self._motion, on_error="mark")
-                rows = np.array([i for i, _ in chunk])
-                for (i, machine), err in zip(chunk, batch.errors):
-                    if err is None:
-                        valid[i] = True
-                        machines.append(machine)
-                    else:
-                        reasons[i] = err
-                ok = batch.valid
-                for k, part in enumerate(batch.split(self._counts)):
-                    forces[k][rows[ok]] = part.forces[ok, :, :6]
-                    speeds[k][rows[ok]] = part.speeds[ok, :, :6]
-                    accels[k][rows[ok]] = part.accelerations[ok, :, :6]
+            return MachinePopulation(forces, speeds, accels, valid, machines, reasons)
+        n, legs = len(self._motion[0]), 9
+        # the built candidates' rows; all M rows (zero for the others) when some did not build
+        F, V, A = (np.empty((len(built), n, legs)) for _ in range(3))
+        scratch = np.empty((min(KERNEL_CHUNK, len(built)), n, legs))  # the lengths, not kept
+        for start in range(0, len(built), KERNEL_CHUNK):  # the kernel's outputs stay small, in cache
+            chunk = built[start:start + KERNEL_CHUNK]
+            rows = slice(start, start + len(chunk))
+            with np.errstate(all="ignore"):
+                batch = actuator_forces_batch([mech for _, (_, mech) in chunk], *self._motion, on_error="mark",
+                                              out=(F[rows], scratch[:len(chunk)], V[rows], A[rows]))
+            for (i, machine), err in zip(chunk, batch.errors):
+                if err is None:
+                    valid[i] = True
+                    machines.append(machine)
+                else:
+                    reasons[i] = err
+        ok = valid[[i for i, _ in built]]
+        for a in (F, V, A):
+            a[~ok] = 0.0  # NaN rows of the kernel's failures
+        if len(built) < m:
+            index = [i for i, _ in built]
+            F, V, A = (_rows(a, index, m) for a in (F, V, A))
+        edges = np.cumsum([0, *self._counts])
+        forces, speeds, accels = ([a[:, p:q, :6] for p, q in zip(edges[:-1], edges[1:])] for a in (F, V, A))
         return MachinePopulation(forces, speeds, accels, valid, machines, reasons)
 
     def _pinocchio(self, cand: RobotParams) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
@@ -151,3 +159,10 @@ class MachineEvaluator:
             res = actuator_forces(robot, tr, "pinocchio", check_stroke=False)
             out.append((res.actuator_forces, res.leg_speeds[:, :6], res.leg_accelerations[:, :6]))
         return out
+
+
+def _rows(a: np.ndarray, index: Sequence[int], m: int) -> np.ndarray:
+    """(m, ...) zeros with the rows of ``a`` at ``index``."""
+    out = np.zeros((m, *a.shape[1:]))
+    out[index] = a
+    return out
