@@ -36,10 +36,13 @@ STROKE, UJOINT, SPHERICAL, CONDITION = 0, 1, 2, 3
 angles, the condition number of a candidate's electric legs."""
 
 _jit = numba.njit(cache=True, error_model="numpy", nogil=True)
-_inline = numba.njit(cache=True, error_model="numpy", nogil=True, inline="always")  # no call (nor array refcounts)
+# the helpers: inlined (numba's IR), or without numba's runtime: a call of an NRT function
+# pays two atomic reference-count updates per array argument, more than a node's bound costs
+_inline = numba.njit(cache=True, error_model="numpy", nogil=True, inline="always")
+_bare = numba.njit(cache=True, error_model="numpy", nogil=True, _nrt=False)
 
 
-@_jit
+@_inline
 def _nmin(a, b):
     """``np.minimum``: NaN if either is."""
     if a != a or b != b:
@@ -47,7 +50,7 @@ def _nmin(a, b):
     return a if a < b else b
 
 
-@_jit
+@_inline
 def _nmax(a, b):
     """``np.maximum``: NaN if either is."""
     if a != a or b != b:
@@ -55,7 +58,7 @@ def _nmax(a, b):
     return a if a > b else b
 
 
-@_jit
+@_inline
 def _worse(worst, v, lower):
     """The worse of the running ``worst`` and ``v`` (lower bound: the smaller; NaN sticks)."""
     if worst != worst or v != v:
@@ -65,14 +68,14 @@ def _worse(worst, v, lower):
     return v if v > worst else worst
 
 
-@_jit
+@_inline
 def _crosses(v, limit, lower):
     """``_BlockBounds._crosses``: whether the bound ``v`` could cross ``limit``."""
     tol = 1e-9 * max(1.0, abs(limit))
     return v < limit + tol if lower else v > limit - tol
 
 
-@_jit
+@_inline
 def _leg_state(g, leg, rep, centre, dP, dR, P, R, base, plat):
     """``_BlockBounds._legs_at`` for one node and flat leg: (length, n, R^T n, ds, dn, dR)."""
     k = rep[g]
@@ -91,7 +94,7 @@ def _leg_state(g, leg, rep, centre, dP, dR, P, R, base, plat):
     return length, n, nt, ds, dn, dR[g]
 
 
-@_jit
+@_inline
 def _angle(a0, a1, a2, b):
     """``feasibility.angle_between``: atan2(|a x b|, a . b)."""
     cx = a1 * b[2] - a2 * b[1]
@@ -100,7 +103,7 @@ def _angle(a0, a1, a2, b):
     return math.atan2(math.sqrt(cx * cx + cy * cy + cz * cz), a0 * b[0] + a1 * b[1] + a2 * b[2])
 
 
-@_jit
+@_inline
 def _leg_bound(kind, g, leg, rep, centre, dP, dR, P, R, base, plat, lmin, lmax, home):
     """``_BlockBounds._leg_bound`` of a stroke or joint-angle constraint."""
     length, n, nt, ds, dn, dr = _leg_state(g, leg, rep, centre, dP, dR, P, R, base, plat)
@@ -112,7 +115,7 @@ def _leg_bound(kind, g, leg, rep, centre, dP, dR, P, R, base, plat, lmin, lmax, 
     return _angle(home[leg, 0], home[leg, 1], home[leg, 2], nt) + dn + growth
 
 
-@_jit
+@_inline
 def _interval_distance(r0, r1, r2, ni, nj, a0, a1, b0, b1):
     """``feasibility.interval_distance`` of two segments (scalars, the same steps)."""
     b = ni[0] * nj[0] + ni[1] * nj[1] + ni[2] * nj[2]
@@ -133,14 +136,14 @@ def _interval_distance(r0, r1, r2, ni, nj, a0, a1, b0, b1):
     return math.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
 
 
-@_jit
+@_inline
 def _moves(shape, length, ds, dn):
     """``constraints._moves``: the (tube, rod) displacement bounds of a leg over a block."""
     rod = ds if shape[3] <= 2.0 * (length - ds) else ds + shape[3] * dn
     return shape[1] * dn, rod
 
 
-@_jit
+@_inline
 def _body(shape, length, k):
     """Body ``k`` (0 tube, 1 rod) of a leg: its interval on the axis and its radius."""
     if k == 0:
@@ -148,7 +151,7 @@ def _body(shape, length, k):
     return length - shape[3], length, shape[2]
 
 
-@_jit
+@_bare
 def _extreme_singular_values(A):
     """(largest, smallest) singular value of the square ``A`` (overwritten), by one-sided
     Jacobi (Hestenes: plane rotations of column pairs until every pair is orthogonal to
@@ -191,7 +194,7 @@ def _extreme_singular_values(A):
     return hi, lo
 
 
-@_jit
+@_bare
 def _cond_bound(g, m, per, rep, centre, dP, dR, P, R, base, plat, lc, J):
     """``MachineConstraints._cond_bound``: Weyl's bound of the condition number of the
     electric legs' homogeneous Jacobian over node ``g`` (``J`` (6, 6) scratch)."""
@@ -223,7 +226,7 @@ def _cond_bound(g, m, per, rep, centre, dP, dR, P, R, base, plat, lc, J):
     return math.inf
 
 
-@_jit
+@_inline
 def _improves(v, worst, lower):
     """Whether a block with bound ``v`` could still make the running ``worst`` worse (a
     bound is attained no better than it: lower bound v < worst, upper v > worst)."""
