@@ -17,6 +17,8 @@ import numba
 import numpy as np
 
 _jit = numba.njit(cache=True, error_model="numpy", nogil=True)
+# inlined (numba's IR): a call pays two atomic reference-count updates per array argument
+_inline = numba.njit(cache=True, error_model="numpy", nogil=True, inline="always")
 
 RPM = 60.0 / (2.0 * np.pi)  # rpm per rad/s (drives.RPM)
 
@@ -58,7 +60,7 @@ def drive_pass(F, v, a, rows, m_eq, trans, eff_m, eff_b, weights, offset, r, spe
             ww[q, r, leg], wl[q, r, leg], ll[q, r, leg], rr[q, r, leg] = sww, swl, sll, srr
 
 
-@_jit
+@_inline
 def _curve(x, xp, fp):
     """The piecewise-linear curve (xp, fp) at x in [0, xp[-1]] (np.interp's expression)."""
     k = len(xp)
