@@ -329,8 +329,8 @@ def _body_bound(body, r0, r1, r2, si, sj, li, ni, dsi, dni, lj, nj, dsj, dnj):
 
 
 @_jit
-def clearance_worst(lower, screen, thr, first, second, per, roots, stack_size, rep, centre, dP, dR, child, count, P, R,
-                    base, plat, shapes):
+def clearance_worst(lower, screen, thr, first, second, per, roots, stack_size, cached, rep, centre, dP, dR, child,
+                    count, P, R, base, plat, shapes):
     """(M,) the smallest clearance bound per candidate over the leg pairs ``first[q]``,
     ``second[q]`` (slots) of each, from the nodes ``roots`` down (``_BlockBounds._clearance``):
     at a root the two legs' whole axes (``screen``; else the four body pairs at once: the
@@ -351,6 +351,8 @@ def clearance_worst(lower, screen, thr, first, second, per, roots, stack_size, r
     st_n = np.empty((n_roots, per, 3))
     st_ds = np.empty((n_roots, per))
     st_dn = np.empty((n_roots, per))
+    stamp = np.full((cached, per), -1, dtype=np.int64)  # the candidate whose state is kept
+    kept = np.empty((cached, per, 6))  # length, n, ds, dn
     for m in range(M):
         worst = math.inf
         for r in range(n_roots):
@@ -396,9 +398,22 @@ def clearance_worst(lower, screen, thr, first, second, per, roots, stack_size, r
                     bottom = top
                     for c in range(count[g]):
                         cg = child[g] + c
-                        top = _insert_pair(stack, bodies, values, bottom, top, cg, body,
-                                           _pair_bound(cg, i, j, body, r0, r1, r2, si, sj, rep, centre, dP, dR,
-                                                       P, R, base, plat), lower)
+                        if cg < cached:
+                            for slot in (a, b):
+                                if stamp[cg, slot] != m:
+                                    ls, ns, _, dss, dns, _ = _leg_state(cg, per * m + slot, rep, centre, dP, dR, P, R,
+                                                                        base, plat)
+                                    kept[cg, slot, 0], kept[cg, slot, 4], kept[cg, slot, 5] = ls, dss, dns
+                                    kept[cg, slot, 1], kept[cg, slot, 2], kept[cg, slot, 3] = ns[0], ns[1], ns[2]
+                                    stamp[cg, slot] = m
+                            bv = _body_bound(body, r0, r1, r2, si, sj, kept[cg, a, 0],
+                                             (kept[cg, a, 1], kept[cg, a, 2], kept[cg, a, 3]), kept[cg, a, 4],
+                                             kept[cg, a, 5], kept[cg, b, 0],
+                                             (kept[cg, b, 1], kept[cg, b, 2], kept[cg, b, 3]), kept[cg, b, 4],
+                                             kept[cg, b, 5])
+                        else:
+                            bv = _pair_bound(cg, i, j, body, r0, r1, r2, si, sj, rep, centre, dP, dR, P, R, base, plat)
+                        top = _insert_pair(stack, bodies, values, bottom, top, cg, body, bv, lower)
                 else:
                     worst = _worse(worst, v, lower)
         out[m] = worst

@@ -343,12 +343,17 @@ _COMPILED = ("stroke", "pneumatic_stroke", "ujoint_angle", "spherical_angle", "c
 """The whole-machine constraints the numba pass evaluates (:class:`MachineConstraints`)."""
 
 
+_KEPT_LEVELS = 3
+"""The coarse levels whose nodes' leg states the compiled clearance pass keeps per candidate."""
+
+
 def _flat_levels(levels: list[_Level], motion: _Motion) -> SimpleNamespace:
     """The hierarchy as the numba pass walks it: every level's blocks end to end (global
     node index), ``rep``, ``centre``, ``dP``, ``dR`` per node, ``child`` (global index of
     the first sub-block) and ``count`` (0 at single samples); the roots ``top`` (the first
     level) and ``reps`` (the single-sample nodes of the top blocks' representatives);
-    ``stack``, the most nodes the walk holds pending; the motion's ``P``, ``R``."""
+    ``stack``, the most nodes the walk holds pending; ``cached``, the nodes of the first
+    :data:`_KEPT_LEVELS` levels; the motion's ``P``, ``R``."""
     sizes = [len(lv.rep) for lv in levels]
     offset = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
     last = levels[-1]
@@ -363,6 +368,7 @@ def _flat_levels(levels: list[_Level], motion: _Motion) -> SimpleNamespace:
                            child=cat(child, np.int64), count=cat(count, np.int64),
                            top=np.arange(sizes[0], dtype=np.int64), reps=offset[-2] + levels[0].rep.astype(np.int64),
                            stack=int(max(int(c.max(initial=1)) for c in count) * len(levels) + 4),
+                           cached=int(offset[min(_KEPT_LEVELS, len(levels))]),
                            P=np.ascontiguousarray(motion.P, dtype=float), R=np.ascontiguousarray(motion.R, dtype=float))
 
 
@@ -678,8 +684,8 @@ class MachineConstraints(_BlockBounds):
         legs = cand.flat
         if name in self._pairs:
             first, second, _ = self._pairs[name]
-            return ck.clearance_worst(bool(self.lower[k]), not reps, thr, first, second, cand.per, *walk,
-                                      legs.base_joints, legs.platform_joints, legs.shapes)
+            return ck.clearance_worst(bool(self.lower[k]), not reps, thr, first, second, cand.per, walk[0], walk[1],
+                                      nd.cached, *walk[2:], legs.base_joints, legs.platform_joints, legs.shapes)
         kind = {"ujoint_angle": ck.UJOINT, "spherical_angle": ck.SPHERICAL,
                 "condition_number": ck.CONDITION}.get(name, ck.STROKE)
         if kind == ck.CONDITION:  # one item per candidate: its electric legs
