@@ -12,10 +12,22 @@ derives them; this file uses its symbols), evaluated per item instead of per arr
   number of levels, plus the four body pairs of a clearance root);
 - for each candidate and each root item (top-level block x designed leg, leg pair or the
   six electric legs) the bound is computed at the root; a node whose bound could cross
-  the candidate's threshold (``_crosses``: the limit, or the branch and bound's value) is
+  the candidate's threshold (``_crosses``: the limit, or the branch and bound's value)
+  AND could still be worse than the worst value found so far (``_improves``) is
   replaced by its sub-blocks, depth first, down to single samples, where the bound is the
-  value itself. The worst bound over the leaves is what the numpy route's recursive
-  replacement gives (a min of mins, or a max of maxes), NaN propagating as in numpy.
+  value itself; the root items are visited worst bound first and a node's sub-blocks
+  worst first, so that the worst value is found early. The worst bound over the leaves
+  is what the numpy route's recursive replacement gives (a min of mins, or a max of
+  maxes), NaN propagating as in numpy: where the worst sample crosses the threshold it
+  is reached (every block holding it has a bound at least as bad) and it is the result;
+  otherwise the running worst never crosses the threshold, the second test never
+  prunes and the refinement is the numpy route's;
+- one walk (:func:`block_worst`) for the stroke, the joint angles and the condition
+  number, a small integer switch choosing the bound; :func:`clearance_worst` for the
+  leg pairs (an axis screen at the roots, then each body pair);
+- the bound helpers are inlined (numba's IR) or compiled without numba's runtime: a
+  call of a runtime function pays two atomic reference-count updates per array
+  argument, more than a node's bound costs.
 
 No fastmath: every expression is the numpy route's, in its order, so the values agree to
 rounding (the tests: 1e-12 relative, the same verdicts). ``nogil``: a caller may run

@@ -51,8 +51,9 @@ is bounded over a block by Weyl's inequality (the class docstring). With ``toler
 the smallest normalized margin is resolved too (a branch and bound; 0: exact), for the
 ``margin`` objective. There the bounds run in one compiled pass for the whole population
 (``stewart_pin.design._constraints_kernel``: the same blocks, bounds and refinement,
-walked item by item; the numpy code here stays as the reference it is tested equal to,
-``MachineConstraints(compiled=False)``).
+walked item by item, a block refined only while it could also still be worse than the
+worst value found so far, which leaves the result the same; the numpy code here stays as
+the reference it is tested equal to, ``MachineConstraints(compiled=False)``).
 """
 
 from __future__ import annotations
