@@ -265,9 +265,21 @@ def _insert(stack, values, bottom, top, g, v, lower):
 
 
 @_inline
-def _root_order(bounds, lower):
-    """The root items' indices, the worst bound first (NaN last: it sticks anyway)."""
-    return np.argsort(bounds) if lower else np.argsort(-bounds)
+def _root_order(bounds, limit, lower, crossing):
+    """(worst, items): the worst of the root items' ``bounds`` that cannot cross ``limit``
+    (leaves whatever else is found; NaN sticks), and the indices of the others, worst
+    bound first (``crossing``: scratch of the bounds' size)."""
+    worst = math.inf if lower else -math.inf
+    k = 0
+    for item in range(bounds.shape[0]):
+        if _crosses(bounds[item], limit, lower):
+            crossing[k] = item
+            k += 1
+        else:
+            worst = _worse(worst, bounds[item], lower)
+    items = crossing[:k]
+    order = np.argsort(bounds[items]) if lower else np.argsort(-bounds[items])
+    return worst, items[order]
 
 
 @_jit
@@ -294,14 +306,15 @@ def block_worst(kind, lower, thr, slots, per, roots, stack_size, rep, centre, dP
     values = np.empty(stack_size)
     bounds = np.empty(n_items)
     J = np.empty((6, 6))
+    crossing = np.empty(n_items, dtype=np.int64)
     for m in range(M):
-        worst = math.inf if lower else -math.inf
         for r in range(roots.shape[0]):
             for s in range(S):
                 bounds[r * S + s] = (_cond_bound(roots[r], m, per, rep, centre, dP, dR, P, R, base, plat, lc, J) if kind == CONDITION
                                     else _leg_bound(kind, roots[r], per * m + slots[s], rep, centre, dP, dR, P, R, base, plat,
                                                     lmin, lmax, home))
-        for item in _root_order(bounds, lower):
+        worst, items = _root_order(bounds, thr[m], lower, crossing)
+        for item in items:
             leg = per * m + slots[item % S]
             stack[0], values[0] = roots[item // S], bounds[item]
             top = 1
@@ -365,8 +378,8 @@ def clearance_worst(lower, screen, thr, first, second, per, roots, stack_size, c
     st_dn = np.empty((n_roots, per))
     stamp = np.full((cached, per), -1, dtype=np.int64)  # the candidate whose state is kept
     kept = np.empty((cached, per, 6))  # length, n, ds, dn
+    crossing = np.empty(n_roots * Q, dtype=np.int64)
     for m in range(M):
-        worst = math.inf
         for r in range(n_roots):
             for slot in range(per):
                 length, n, _, ds, dn, _ = _leg_state(roots[r], per * m + slot, rep, centre, dP, dR, P, R, base, plat)
@@ -385,7 +398,11 @@ def clearance_worst(lower, screen, thr, first, second, per, roots, stack_size, c
                                           _nmin(0.0, lj - sj[3]), _nmax(lj, sj[1]))
                 axes[r * Q + q] = (axis - _nmax(si[0], si[2]) - _nmax(sj[0], sj[2]) - _nmax(mi[0], mi[1])
                                    - _nmax(mj[0], mj[1]))
-        for item in _root_order(axes, lower):
+        if screen:  # the axis screen: an item that cannot cross is a leaf
+            worst, items = _root_order(axes, thr[m], lower, crossing)
+        else:
+            worst, items = math.inf, np.arange(n_roots * Q)
+        for item in items:
             r, q = item // Q, item % Q
             v = axes[item]
             if screen and not (_crosses(v, thr[m], lower) and _improves(v, worst, lower)):
