@@ -481,6 +481,10 @@ def _outcome(fn):
     ({"legs.cylinder_mass": 40.0, "payload.mass": 900.0}, True),
     ({"limits.clearance": 0.02, "workspace.surge.range": 0.3}, True),
     ({"limits.natural_frequency": 10.0, "drive.screw_lead": 0.02}, True),
+    ({"drive": {"screw_lead": 0.02, "gear_ratio": 1.0, "efficiency_motoring": 0.9, "efficiency_braking": 0.9,
+                "torque_constant": 1.2}, "drive.gear_ratio": 2.0}, True),    # a whole table, then a key of it
+    ({"drive": {"screw_lead": 0.02}}, False),                       # a whole table missing keys
+    ({"name": "other", "geometry.zh": 2.2}, True),                  # a top-level key: the whole route
     ({"geometry.zh": 0.5}, False),                                  # legs too short at home (the assembly check)
     ({"geometry.zh": 2.2, "pwcs.force": -1.0}, False),              # the pwcs reader's error
     ({"geometry.stroke": -1.0, "pwcs.force": -1.0}, False),         # the first table's error, as the whole route
@@ -494,12 +498,17 @@ def test_with_values_equals_the_whole_route(default_params, values, valid):
     from stewart_pin.geometry import mechanism
     from stewart_pin.params import params_to_dict
 
-    base = default_params if "drive.screw_lead" not in values else load_params(
+    base = default_params if not any(k.startswith("drive") for k in values) else load_params(
         str(__import__("pathlib").Path(__file__).parents[1] / "docs" / "data" / "fum_drive.toml"))
     before = copy.deepcopy(params_to_dict(base))
     got, ref = _outcome(lambda: base.with_values(values)), _outcome(lambda: _whole_route(base, values))
     assert got[0] == ref[0] == ("ok" if valid else "error"), (got, ref)
     assert params_to_dict(base) == before  # the base description is untouched
+    if got[0] == "ok":  # and the values set are copies: changing them later changes neither
+        for value in values.values():
+            if isinstance(value, dict):
+                value.clear()
+        assert params_to_dict(got[1]) == params_to_dict(ref[1])
     if got[0] == "error":
         assert got[1] == ref[1]
         return

@@ -106,8 +106,8 @@ class RobotParams:
         of :func:`params_from_dict`, so the result and the first error are its own (the
         tests compare both); the other sections are this description's. The new ``raw``
         copies the changed tables and shares the others with this one's (never changed
-        in place). A key outside the known tables, or at the top level, takes the whole
-        :func:`params_from_dict`."""
+        in place; a value set is copied). A key outside the known tables, or a top-level key
+        that is not one of them, takes the whole :func:`params_from_dict`."""
         raw = dict(self.raw)
         copied: set[int] = {id(raw)}
         changed: set[str] = set()
@@ -127,8 +127,8 @@ class RobotParams:
             if leaf in _CIRCLE_KEYS.get(".".join(path), ()):
                 table.pop("base_joints", None)
                 table.pop("platform_joints", None)
-            table[leaf] = value
-            changed.add(path[0] if path else "")
+            table[leaf] = value if isinstance(value, (bool, int, float, str)) else copy.deepcopy(value)
+            changed.add(path[0] if path else leaf)  # a whole table at the top level: that table
         if changed <= set(_SECTIONS):
             return _read_description(raw, self, changed)
         return params_from_dict(copy.deepcopy(raw))
