@@ -10,16 +10,18 @@ when the PWCS is enabled).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Sequence
 
 import numpy as np
 
+from .errors import KinematicsError
 from .joints import circle_points  # noqa: F401  (re-exported for users)
 from .params import SHAPE_KEYS, LegBodies, RigidBody, RobotParams, UJointAxis
 from .drives import DriveLoad, drive_load
 from .pneumatics import GasLaw, gas_forces, gas_law
 
 __all__ = ["Mechanism", "mechanism", "ujoint_axes", "home_leg_vectors", "LegShapes", "leg_shapes",
-           "body_shapes", "machine_scale", "REFERENCE_SIZE"]
+           "shape_rows", "body_shapes", "machine_scale", "REFERENCE_SIZE"]
 
 
 @dataclass(frozen=True)
@@ -216,10 +218,9 @@ def machine_scale(params: RobotParams) -> float:
     return round(float(min(sizes[k] / REFERENCE_SIZE[k] for k in REFERENCE_SIZE)), 6)
 
 
-def leg_shapes(params: RobotParams, pwcs: bool | None = None, mech: Mechanism | None = None) -> LegShapes:
+def leg_shapes(params: RobotParams, pwcs: bool | None = None) -> LegShapes:
     """The :class:`LegShapes` of ``params`` (legs 1-6, and 7-9 when the PWCS is used;
-    ``pwcs`` overrides ``params.pwcs.enabled``). ``mech``: ``mechanism(params, pwcs)``
-    when the caller has it already (not built again).
+    ``pwcs`` overrides ``params.pwcs.enabled``).
 
     Keys given in ``[legs]`` / ``[pwcs.legs]`` are used as they are; the defaults follow the
     machine's size ``s`` (:func:`machine_scale`, 1 for the FUM, whose defaults these are):
@@ -235,7 +236,7 @@ def leg_shapes(params: RobotParams, pwcs: bool | None = None, mech: Mechanism | 
 
     ``LegShapes.is_default`` says which entries are these defaults.
     """
-    mech = mechanism(params, pwcs) if mech is None else mech
+    mech = mechanism(params, pwcs)
     home = np.linalg.norm(home_leg_vectors(mech.base_joints, mech.platform_joints, mech.zh), axis=1)
     scale = machine_scale(params)
     groups = [(params.legs, "electric", slice(0, 6))]
@@ -246,6 +247,41 @@ def leg_shapes(params: RobotParams, pwcs: bool | None = None, mech: Mechanism | 
     given = [np.tile([getattr(bodies, key) is None for key in SHAPE_KEYS], (k.stop - k.start, 1))
              for bodies, _, k in groups]
     return LegShapes(*np.concatenate(rows).T.copy(), is_default=np.concatenate(given))
+
+
+def shape_rows(machines: Sequence[tuple[RobotParams, Mechanism]]) -> np.ndarray:
+    """(L M, 4) the leg shapes of M machines, each (its description, its
+    :func:`mechanism`; L legs each), leg ``L m + j`` in the columns of
+    :data:`~stewart_pin.params.SHAPE_KEYS`: the rows of :func:`leg_shapes` of each
+    (the same numbers, tested), the rules of :func:`body_shapes` applied once per kind of
+    leg to all the machines that share their leg bodies (e.g. the candidates of a
+    co-design that does not design them) instead of machine by machine."""
+    mechs = [mech for _, mech in machines]
+    if not mechs:
+        return np.zeros((0, 4))
+    L = mechs[0].n_legs
+    if any(m.n_legs != L for m in mechs):
+        raise KinematicsError("machines: need the same number of legs")
+    base = np.array([m.base_joints for m in mechs])
+    plat = np.array([m.platform_joints for m in mechs])
+    up = np.zeros((len(mechs), 1, 3))
+    up[:, 0, 2] = [m.zh for m in mechs]
+    home = np.linalg.norm(up + plat - base, axis=2)                   # home_leg_vectors, per machine
+    lo = np.array([m.min_length for m in mechs])
+    hi = np.array([m.max_length for m in mechs])
+    scale = np.array([machine_scale(p) for p, _ in machines])
+    groups: dict[tuple[int, int], list[int]] = {}
+    for i, (p, _) in enumerate(machines):
+        groups.setdefault((id(p.legs), id(p.pwcs.legs) if L > 6 else 0), []).append(i)
+    out = np.empty((len(mechs), L, 4))
+    for rows in groups.values():
+        p = machines[rows[0]][0]
+        kinds = [(p.legs, "electric", slice(0, 6))] + ([(p.pwcs.legs, "pneumatic", slice(6, L))] if L > 6 else [])
+        for bodies, kind, k in kinds:
+            n = k.stop - k.start
+            out[rows, k] = body_shapes(bodies, kind, lo[rows, k].ravel(), hi[rows, k].ravel(), home[rows, k].ravel(),
+                                       np.repeat(scale[rows], n)).reshape(len(rows), n, 4)
+    return out.reshape(-1, 4)
 
 
 def body_shapes(bodies: LegBodies, kind: str, min_length, max_length, home_length,

@@ -199,3 +199,18 @@ def test_mechanism_pwcs_limits_when_configured(params):
     np.testing.assert_allclose(mech.min_length[6:], 1.8)
     np.testing.assert_allclose(mech.max_length[6:], 2.4)
     assert raw == params.raw  # with_pwcs does not touch the original
+
+
+def test_shape_rows_equal_leg_shapes_of_each_machine():
+    """geometry.shape_rows (the candidates' shapes at once, grouped by their leg bodies)
+    gives each machine's leg_shapes rows exactly, defaults and given keys alike."""
+    from stewart_pin.geometry import leg_shapes, mechanism, shape_rows
+    from stewart_pin.params import SHAPE_KEYS
+
+    base = load_params("fum")
+    given = base.with_values({"pwcs.legs.rod_radius": 0.05, "legs.tube_length": 1.2})
+    params = [base.with_values({"geometry.zh": 2.2, "geometry.rb": 1.9}), base.with_values({"pwcs.rp": 0.8}),
+              given, given.with_values({"geometry.zh": 2.25}), base.with_values({"geometry.stroke": 0.7})]
+    machines = [(p, mechanism(p, pwcs=True)) for p in params]
+    ref = np.concatenate([np.column_stack([getattr(leg_shapes(p, True), k) for k in SHAPE_KEYS]) for p in params])
+    np.testing.assert_array_equal(shape_rows(machines), ref)

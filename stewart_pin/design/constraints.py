@@ -68,7 +68,7 @@ import numpy as np
 from ..errors import OptimizationError
 from ..feasibility import (CONSTRAINTS, Bound, Poses, angle_between, check, feasibility_model, home_poses,
                            interval_distance, pose_values, pressure_values)
-from ..geometry import Mechanism, home_leg_vectors, leg_shapes, mechanism
+from ..geometry import Mechanism, home_leg_vectors, leg_shapes, mechanism, shape_rows
 from ..kinematics import leg_vectors, rotation_matrices
 from ..params import SHAPE_KEYS, RobotParams
 from ..pneumatics import GasLaw
@@ -747,7 +747,7 @@ class MachineBatch:
                                     min_length=cat(lambda p, m: m.min_length), max_length=cat(lambda p, m: m.max_length))
         home = cat(lambda p, m: home_leg_vectors(m.base_joints, m.platform_joints, m.zh))
         self.home_directions = home / np.linalg.norm(home, axis=1)[:, None]
-        self.shapes = cat(lambda p, m: _shape_columns(leg_shapes(p, True, m)))
+        self.shapes = shape_rows(machines)
         self.lc = np.array([np.linalg.norm(mech.platform_joints[:6], axis=1).max() for _, mech in machines])
         c = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731  (the numba pass's inputs)
         self.flat = SimpleNamespace(base_joints=c(self.legs.base_joints), platform_joints=c(self.legs.platform_joints),
