@@ -254,8 +254,8 @@ def shape_rows(machines: Sequence[tuple[RobotParams, Mechanism]]) -> np.ndarray:
     :func:`mechanism`; L legs each), leg ``L m + j`` in the columns of
     :data:`~stewart_pin.params.SHAPE_KEYS`: the rows of :func:`leg_shapes` of each
     (the same numbers, tested), the rules of :func:`body_shapes` applied once per kind of
-    leg to all the machines that share their leg bodies (e.g. the candidates of a
-    co-design that does not design them) instead of machine by machine."""
+    leg to all the machines whose leg bodies give the same shape keys (e.g. the
+    candidates of a co-design that does not design them) instead of machine by machine."""
     mechs = [mech for _, mech in machines]
     if not mechs:
         return np.zeros((0, 4))
@@ -270,9 +270,10 @@ def shape_rows(machines: Sequence[tuple[RobotParams, Mechanism]]) -> np.ndarray:
     lo = np.array([m.min_length for m in mechs])
     hi = np.array([m.max_length for m in mechs])
     scale = np.array([machine_scale(p) for p, _ in machines])
-    groups: dict[tuple[int, int], list[int]] = {}
+    groups: dict[tuple, list[int]] = {}  # by the shape keys the bodies give (all body_shapes reads)
     for i, (p, _) in enumerate(machines):
-        groups.setdefault((id(p.legs), id(p.pwcs.legs) if L > 6 else 0), []).append(i)
+        kinds = (p.legs, p.pwcs.legs) if L > 6 else (p.legs,)
+        groups.setdefault(tuple(getattr(b, k) for b in kinds for k in SHAPE_KEYS), []).append(i)
     out = np.empty((len(mechs), L, 4))
     for rows in groups.values():
         p = machines[rows[0]][0]
