@@ -27,7 +27,8 @@ with every constraint: ``docs/data/fum_drive.toml`` (the FUM with a drive, leg s
 and ``[limits] natural_frequency``), the eight variables of docs/codesign.md drawn at
 random in their box (feasible and infeasible machines), the checked poses of ``stewart-pin
 check`` (home and the six trajectories at 1 kHz and at the co-design rate); its parts
-(forces: ``MachineEvaluator.population``; the feasibility constraints by the compiled pass
+(forces: ``MachineEvaluator.population``; the same candidate without ``[limits]
+natural_frequency``; the feasibility constraints by the compiled pass
 and by the numpy route; the frequency screen compiled and by ``modes.frequencies_batch``;
 the drive figures ``motor``, ``electric_energy``, ``rms_torque``; the objectives) and
 the ratio of the whole candidate to the kernel-only one (build + batch above), with the
@@ -64,9 +65,10 @@ BOX = {"geometry.zh": (2.15, 2.3), "geometry.rb": (1.8, 1.95), "geometry.rp": (0
 WHOLE_OBJECTIVES = ("cost", "motor", "electric_energy", "rms_torque")
 
 
-def whole_candidate(rate: float, n: int, repeat: int, kernel_ms: float) -> dict[str, float]:
+def whole_candidate(rate: float, n: int, repeat: int, kernel_ms: float, batch_ms: float) -> dict[str, float]:
     """ms per candidate of the whole candidate (module docstring) and of its parts,
-    printed with the ratio to ``kernel_ms`` (the kernel-only candidate of this run)."""
+    printed with the ratio to ``kernel_ms`` (the kernel-only candidate of this run: build
+    + kernel batch) and to ``batch_ms`` (the kernel batch alone)."""
     from stewart_pin._io import jsonable
     from stewart_pin.design.constraints import MachineConstraints, checked_pose_sets
     from stewart_pin.design.cost import payload_weight
@@ -100,7 +102,13 @@ def whole_candidate(rate: float, n: int, repeat: int, kernel_ms: float) -> dict[
 
     candidates = [p for p, _ in pop.machines]
     few = max(1, repeat // 2)
+    # the same candidate without the frequency screen: the description without [limits] natural_frequency
+    raw = jsonable(params_to_dict(params))
+    raw["limits"].pop("natural_frequency")
+    ev_nf = build_evaluator({"key": "bench-nf", "params": raw, "trajectories": trajs, "pose_sets": sets,
+                             "machine": True, "method": "analytic"})
     ms = {"whole": best_time(lambda: batch_objectives(ev, X, *cost_args), repeat),
+          "whole nf": best_time(lambda: batch_objectives(ev_nf, X, *cost_args), repeat),
           "forces": best_time(lambda: ev.forces.population([dict(zip(keys, map(float, r))) for r in X]), repeat),
           "constraints": best_time(lambda: constraints(mc), repeat),
           "constraints numpy": best_time(lambda: constraints(numpy_mc), few),
@@ -129,6 +137,7 @@ def whole_candidate(rate: float, n: int, repeat: int, kernel_ms: float) -> dict[
           f"{len(screen.poses)} screened poses x 19 rest-dynamics samples = {19 * len(screen.poses)} kernel "
           f"samples per candidate; objectives {', '.join(WHOLE_OBJECTIVES)}")
     rows = [("whole   batch_objectives, every constraint", "whole"),
+            ("  the same without the natural frequency", "whole nf"),
             ("  forces  MachineEvaluator.population (build + kernel)", "forces"),
             ("  feasibility constraints, compiled pass", "constraints"),
             ("  feasibility constraints, numpy route", "constraints numpy"),
@@ -145,6 +154,8 @@ def whole_candidate(rate: float, n: int, repeat: int, kernel_ms: float) -> dict[
         print(f"{'  ' + c:48} {ms[c]:9.3f} {ms[c + ' numpy']:9.3f} {ms[c + ' numpy'] / ms[c]:6.1f}")
     print(f"kernel-only candidate (build + batch above): {kernel_ms:.3f} ms; whole candidate {ms['whole']:.3f} ms "
           f"= {ms['whole'] / kernel_ms:.2f} x; target <= {WHOLE_TARGET_MS:g} ms per candidate")
+    print(f"kernel batch alone (dynamics of the batch row): {batch_ms:.3f} ms; whole candidate {ms['whole'] / batch_ms:.2f} x, "
+          f"without the natural frequency {ms['whole nf']:.3f} ms = {ms['whole nf'] / batch_ms:.2f} x")
     return ms
 
 
@@ -241,7 +252,7 @@ def main(argv=None) -> int:
           f"co-design rate ({RATE:g} Hz)")
     whole = args.candidates if args.whole is None else args.whole
     if whole > 0:
-        whole_candidate(args.rate, whole, args.repeat, kernel)
+        whole_candidate(args.rate, whole, args.repeat, kernel, ms["batch"])
     return 0
 
 

@@ -252,7 +252,7 @@ def leg_shapes(params: RobotParams, pwcs: bool | None = None) -> LegShapes:
 def shape_rows(machines: Sequence[tuple[RobotParams, Mechanism]]) -> np.ndarray:
     """(L M, 4) the leg shapes of M machines, each (its description, its
     :func:`mechanism`; L legs each), leg ``L m + j`` in the columns of
-    :data:`~stewart_pin.params.SHAPE_KEYS`: the rows of :func:`leg_shapes` of each
+    ``SHAPE_KEYS`` (tube radius, tube length, rod radius, rod length): the rows of :func:`leg_shapes` of each
     (the same numbers, tested), the rules of :func:`body_shapes` applied once per kind of
     leg to all the machines whose leg bodies give the same shape keys (e.g. the
     candidates of a co-design that does not design them) instead of machine by machine."""

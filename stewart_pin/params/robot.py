@@ -101,7 +101,7 @@ class RobotParams:
         :class:`~stewart_pin.errors.ConfigError` naming it. Setting a circle parameter of ``[geometry]`` or
         ``[pwcs]`` (``rb``, ``rp``, ...) drops that section's explicit joints.
 
-        Only what the changed tables feed is read again (:data:`_SECTION_INPUTS`; the
+        Only what the changed tables feed is read again (``_SECTION_INPUTS``; the
         whole-description checks when ``[geometry]`` or ``[pwcs]`` changed), in the order
         of :func:`params_from_dict`, so the result and the first error are its own (the
         tests compare both); the other sections are this description's. The new ``raw``
