@@ -104,7 +104,8 @@ def ujoint_axes(
         axes = np.cross(n0, [0.0, 0.0, 1.0])
         # A vertical leg has no horizontal normal: fall back to the tangent.
         vertical = np.linalg.norm(axes, axis=1) < 1e-9 * np.linalg.norm(n0, axis=1)
-        axes[vertical] = np.cross([0.0, 0.0, 1.0], base[vertical])
+        if vertical.any():
+            axes[vertical] = np.cross([0.0, 0.0, 1.0], base[vertical])
     elif convention is UJointAxis.TANGENTIAL:
         axes = np.cross([0.0, 0.0, 1.0], base)
     else:
