@@ -10,16 +10,18 @@ when the PWCS is enabled).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Sequence
 
 import numpy as np
 
+from .errors import KinematicsError
 from .joints import circle_points  # noqa: F401  (re-exported for users)
 from .params import SHAPE_KEYS, LegBodies, RigidBody, RobotParams, UJointAxis
 from .drives import DriveLoad, drive_load
 from .pneumatics import GasLaw, gas_forces, gas_law
 
 __all__ = ["Mechanism", "mechanism", "ujoint_axes", "home_leg_vectors", "LegShapes", "leg_shapes",
-           "body_shapes", "machine_scale", "REFERENCE_SIZE"]
+           "shape_rows", "body_shapes", "machine_scale", "REFERENCE_SIZE"]
 
 
 @dataclass(frozen=True)
@@ -102,7 +104,8 @@ def ujoint_axes(
         axes = np.cross(n0, [0.0, 0.0, 1.0])
         # A vertical leg has no horizontal normal: fall back to the tangent.
         vertical = np.linalg.norm(axes, axis=1) < 1e-9 * np.linalg.norm(n0, axis=1)
-        axes[vertical] = np.cross([0.0, 0.0, 1.0], base[vertical])
+        if vertical.any():
+            axes[vertical] = np.cross([0.0, 0.0, 1.0], base[vertical])
     elif convention is UJointAxis.TANGENTIAL:
         axes = np.cross([0.0, 0.0, 1.0], base)
     else:
@@ -245,6 +248,42 @@ def leg_shapes(params: RobotParams, pwcs: bool | None = None) -> LegShapes:
     given = [np.tile([getattr(bodies, key) is None for key in SHAPE_KEYS], (k.stop - k.start, 1))
              for bodies, _, k in groups]
     return LegShapes(*np.concatenate(rows).T.copy(), is_default=np.concatenate(given))
+
+
+def shape_rows(machines: Sequence[tuple[RobotParams, Mechanism]]) -> np.ndarray:
+    """(L M, 4) the leg shapes of M machines, each (its description, its
+    :func:`mechanism`; L legs each), leg ``L m + j`` in the columns of
+    ``SHAPE_KEYS`` (tube radius, tube length, rod radius, rod length): the rows of :func:`leg_shapes` of each
+    (the same numbers, tested), the rules of :func:`body_shapes` applied once per kind of
+    leg to all the machines whose leg bodies give the same shape keys (e.g. the
+    candidates of a co-design that does not design them) instead of machine by machine."""
+    mechs = [mech for _, mech in machines]
+    if not mechs:
+        return np.zeros((0, 4))
+    L = mechs[0].n_legs
+    if any(m.n_legs != L for m in mechs):
+        raise KinematicsError("machines: need the same number of legs")
+    base = np.array([m.base_joints for m in mechs])
+    plat = np.array([m.platform_joints for m in mechs])
+    up = np.zeros((len(mechs), 1, 3))
+    up[:, 0, 2] = [m.zh for m in mechs]
+    home = np.linalg.norm(up + plat - base, axis=2)                   # home_leg_vectors, per machine
+    lo = np.array([m.min_length for m in mechs])
+    hi = np.array([m.max_length for m in mechs])
+    scale = np.array([machine_scale(p) for p, _ in machines])
+    groups: dict[tuple, list[int]] = {}  # by the shape keys the bodies give (all body_shapes reads)
+    for i, (p, _) in enumerate(machines):
+        kinds = (p.legs, p.pwcs.legs) if L > 6 else (p.legs,)
+        groups.setdefault(tuple(getattr(b, k) for b in kinds for k in SHAPE_KEYS), []).append(i)
+    out = np.empty((len(mechs), L, 4))
+    for rows in groups.values():
+        p = machines[rows[0]][0]
+        kinds = [(p.legs, "electric", slice(0, 6))] + ([(p.pwcs.legs, "pneumatic", slice(6, L))] if L > 6 else [])
+        for bodies, kind, k in kinds:
+            n = k.stop - k.start
+            out[rows, k] = body_shapes(bodies, kind, lo[rows, k].ravel(), hi[rows, k].ravel(), home[rows, k].ravel(),
+                                       np.repeat(scale[rows], n)).reshape(len(rows), n, 4)
+    return out.reshape(-1, 4)
 
 
 def body_shapes(bodies: LegBodies, kind: str, min_length, max_length, home_length,

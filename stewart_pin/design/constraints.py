@@ -51,8 +51,9 @@ is bounded over a block by Weyl's inequality (the class docstring). With ``toler
 the smallest normalized margin is resolved too (a branch and bound; 0: exact), for the
 ``margin`` objective. There the bounds run in one compiled pass for the whole population
 (``stewart_pin.design._constraints_kernel``: the same blocks, bounds and refinement,
-walked item by item; the numpy code here stays as the reference it is tested equal to,
-``MachineConstraints(compiled=False)``).
+walked item by item, a block refined only while it could also still be worse than the
+worst value found so far, which leaves the result the same; the numpy code here stays as
+the reference it is tested equal to, ``MachineConstraints(compiled=False)``).
 """
 
 from __future__ import annotations
@@ -67,7 +68,7 @@ import numpy as np
 from ..errors import OptimizationError
 from ..feasibility import (CONSTRAINTS, Bound, Poses, angle_between, check, feasibility_model, home_poses,
                            interval_distance, pose_values, pressure_values)
-from ..geometry import Mechanism, home_leg_vectors, leg_shapes, mechanism
+from ..geometry import Mechanism, home_leg_vectors, leg_shapes, mechanism, shape_rows
 from ..kinematics import leg_vectors, rotation_matrices
 from ..params import SHAPE_KEYS, RobotParams
 from ..pneumatics import GasLaw
@@ -343,12 +344,17 @@ _COMPILED = ("stroke", "pneumatic_stroke", "ujoint_angle", "spherical_angle", "c
 """The whole-machine constraints the numba pass evaluates (:class:`MachineConstraints`)."""
 
 
+_KEPT_LEVELS = 3
+"""The coarse levels whose nodes' leg states the compiled clearance pass keeps per candidate."""
+
+
 def _flat_levels(levels: list[_Level], motion: _Motion) -> SimpleNamespace:
     """The hierarchy as the numba pass walks it: every level's blocks end to end (global
     node index), ``rep``, ``centre``, ``dP``, ``dR`` per node, ``child`` (global index of
     the first sub-block) and ``count`` (0 at single samples); the roots ``top`` (the first
     level) and ``reps`` (the single-sample nodes of the top blocks' representatives);
-    ``stack``, the most nodes the walk holds pending; the motion's ``P``, ``R``."""
+    ``stack``, the most nodes the walk holds pending; ``cached``, the nodes of the first
+    :data:`_KEPT_LEVELS` levels; the motion's ``P``, ``R``."""
     sizes = [len(lv.rep) for lv in levels]
     offset = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
     last = levels[-1]
@@ -363,6 +369,7 @@ def _flat_levels(levels: list[_Level], motion: _Motion) -> SimpleNamespace:
                            child=cat(child, np.int64), count=cat(count, np.int64),
                            top=np.arange(sizes[0], dtype=np.int64), reps=offset[-2] + levels[0].rep.astype(np.int64),
                            stack=int(max(int(c.max(initial=1)) for c in count) * len(levels) + 4),
+                           cached=int(offset[min(_KEPT_LEVELS, len(levels))]),
                            P=np.ascontiguousarray(motion.P, dtype=float), R=np.ascontiguousarray(motion.R, dtype=float))
 
 
@@ -678,14 +685,15 @@ class MachineConstraints(_BlockBounds):
         legs = cand.flat
         if name in self._pairs:
             first, second, _ = self._pairs[name]
-            return ck.clearance_worst(bool(self.lower[k]), not reps, thr, first, second, cand.per, *walk,
-                                      legs.base_joints, legs.platform_joints, legs.shapes)
-        if name == "condition_number":
-            return ck.condition_worst(thr, cand.per, *walk, legs.base_joints, legs.platform_joints, legs.lc)
-        kind = {"ujoint_angle": ck.UJOINT, "spherical_angle": ck.SPHERICAL}.get(name, ck.STROKE)
-        return ck.per_leg_worst(kind, bool(self.lower[k]), thr, slots.astype(np.int64), cand.per, *walk,
-                                legs.base_joints, legs.platform_joints, legs.min_length, legs.max_length,
-                                legs.home_directions)
+            return ck.clearance_worst(bool(self.lower[k]), not reps, thr, first, second, cand.per, walk[0], walk[1],
+                                      nd.cached, *walk[2:], legs.base_joints, legs.platform_joints, legs.shapes)
+        kind = {"ujoint_angle": ck.UJOINT, "spherical_angle": ck.SPHERICAL,
+                "condition_number": ck.CONDITION}.get(name, ck.STROKE)
+        if kind == ck.CONDITION:  # one item per candidate: its electric legs
+            slots = np.zeros(1, dtype=np.int64)
+        return ck.block_worst(kind, bool(self.lower[k]), thr, slots.astype(np.int64), cand.per, *walk,
+                              legs.base_joints, legs.platform_joints, legs.min_length, legs.max_length,
+                              legs.home_directions, legs.lc)
 
     def _cond_bound(self, cand: "MachineBatch", lv: _Level, b, m) -> np.ndarray:
         """Bound (I,) of the condition number over blocks ``b`` of candidates ``m`` (class docstring)."""
@@ -739,7 +747,7 @@ class MachineBatch:
                                     min_length=cat(lambda p, m: m.min_length), max_length=cat(lambda p, m: m.max_length))
         home = cat(lambda p, m: home_leg_vectors(m.base_joints, m.platform_joints, m.zh))
         self.home_directions = home / np.linalg.norm(home, axis=1)[:, None]
-        self.shapes = cat(lambda p, m: _shape_columns(leg_shapes(p, True)))
+        self.shapes = shape_rows(machines)
         self.lc = np.array([np.linalg.norm(mech.platform_joints[:6], axis=1).max() for _, mech in machines])
         c = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731  (the numba pass's inputs)
         self.flat = SimpleNamespace(base_joints=c(self.legs.base_joints), platform_joints=c(self.legs.platform_joints),
