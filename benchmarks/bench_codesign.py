@@ -33,7 +33,10 @@ and by the numpy route; the frequency screen by the compiled rest linearization 
 ``modes.frequencies_batch``;
 the drive figures ``motor``, ``electric_energy``, ``rms_torque``; the objectives) and
 the ratio of the whole candidate to the kernel-only one (build + batch above), with the
-load average. Best of several repeats (the machine may be shared); BLAS limited to one thread.
+load average; then the whole candidate and the kernel as the evaluator calls it (chunks
+of 16 machines) alternated, their ratio (the median of the pairs) against the goal's: 3 ms
+at the kernel speed of the machine where issue 23 set it (1.66 M samples/s). Best of several
+repeats (the machine may be shared); BLAS limited to one thread.
 Run: python benchmarks/bench_codesign.py [--rate 100] [--candidates 100] [--repeat 5] [--whole 100]
 """
 
@@ -59,6 +62,7 @@ from bench_dynamics import best_time  # noqa: E402  (a sibling script)
 RATE = 100.0  # Hz, the co-design sample rate chosen in docs/codesign.md
 TARGET_MS = 10.0
 WHOLE_TARGET_MS = 3.0  # issue 23: a whole candidate with every constraint
+ISSUE_KERNEL_RATE = 1.66e6  # samples/s: the kernel alone on the machine where issue 23 set the goal
 DRIVE_CONFIG = Path(__file__).resolve().parents[1] / "docs" / "data" / "fum_drive.toml"
 BOX = {"geometry.zh": (2.15, 2.3), "geometry.rb": (1.8, 1.95), "geometry.rp": (0.95, 1.05),
        "geometry.db": (0.28, 0.36), "geometry.dp": (0.22, 0.30), "pwcs.rb": (1.2, 1.7),
@@ -129,6 +133,21 @@ def whole_candidate(rate: float, n: int, repeat: int, kernel_ms: float, batch_ms
             ms[c] = best_time(lambda k=k, c=c: mc._worst(cand, k, c), repeat)
             ms[c + " numpy"] = best_time(lambda k=k, c=c: numpy_mc._worst(cand, k, c), few)
     ms = {k: 1e3 * v / n for k, v in ms.items()}
+    # the whole candidate against the kernel as the evaluator calls it (chunks of 16 of this
+    # population's machines along the six trajectories), alternated: a slow phase of the
+    # machine (they last seconds on this VM) slows both of a pair
+    mechs = [mech for _, mech in pop.machines if mech is not None]
+    Xs, Xd, Xdd = (np.concatenate([getattr(t, k) for t in trajs]) for k in ("X", "Xdot", "Xddot"))
+
+    def kernel_chunks():
+        for i in range(0, len(mechs), 16):
+            fused.actuator_forces_batch(mechs[i:i + 16], Xs, Xd, Xdd, on_error="mark")
+
+    pairs = np.array([(best_time(kernel_chunks, 1) / len(mechs), best_time(lambda: batch_objectives(ev, X, *cost_args), 1) / n)
+                      for _ in range(max(3, 2 * repeat))]) * 1e3
+    ms["pair kernel"], ms["pair whole"] = pairs.min(axis=0)
+    ms["pair ratio"] = float(np.median(pairs[:, 1] / pairs[:, 0]))
+    goal_ratio = WHOLE_TARGET_MS / (len(Xs) / ISSUE_KERNEL_RATE * 1e3)
     G = batch_objectives(ev, X, *cost_args)[:, len(WHOLE_OBJECTIVES):]
     load = os.getloadavg()
     print(f"\nwhole candidate, every constraint ({DRIVE_CONFIG.name}: the eight variables of docs/codesign.md "
@@ -158,6 +177,10 @@ def whole_candidate(rate: float, n: int, repeat: int, kernel_ms: float, batch_ms
           f"= {ms['whole'] / kernel_ms:.2f} x; target <= {WHOLE_TARGET_MS:g} ms per candidate")
     print(f"kernel batch alone (dynamics of the batch row): {batch_ms:.3f} ms; whole candidate {ms['whole'] / batch_ms:.2f} x, "
           f"without the natural frequency {ms['whole nf']:.3f} ms = {ms['whole nf'] / batch_ms:.2f} x")
+    print(f"alternated, {len(pairs)} pairs: the kernel in the evaluator's chunks {ms['pair kernel']:.3f} ms "
+          f"({len(Xs) / ms['pair kernel'] * 1e3:,.0f} samples/s), batch_objectives {ms['pair whole']:.3f} ms; "
+          f"ratio {ms['pair ratio']:.2f} x (median of the pairs); the goal, {WHOLE_TARGET_MS:g} ms at the "
+          f"issue's kernel ({ISSUE_KERNEL_RATE / 1e6:.2f} M samples/s), is {goal_ratio:.2f} x")
     return ms
 
 

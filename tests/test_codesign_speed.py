@@ -68,3 +68,10 @@ def test_codesign_benchmark_runs(capsys):
     for part in ("whole ", "feasibility constraints, compiled pass", "natural frequency screen", "drive figures"):
         assert f"\n{part}" in out or f"\n  {part}" in out, part
     assert float(out.split("whole candidate ")[-1].split(" ms = ")[1].split(" x")[0]) > 1.0
+    # alternated with the kernel in the evaluator's chunks: the ratio and the goal's
+    pair = out.split("\nalternated, ")[1]
+    assert float(pair.split("ratio ")[1].split(" x")[0]) > 1.0
+    kernel_ms = float(pair.split("chunks ")[1].split(" ms")[0])
+    samples_per_s = float(pair.split(" ms (")[1].split(" samples/s")[0].replace(",", ""))
+    goal = float(pair.split(" M samples/s), is ")[1].split(" x")[0])  # 3 ms at 1.66 M samples/s
+    assert goal == pytest.approx(3.0 / (kernel_ms * samples_per_s / 1.66e6), rel=2e-2)
