@@ -90,6 +90,9 @@ def _inverse(mech, X, Xd, Xdd, fpn, full, F, lengths, speeds, status):
     (no allocation). The one place that calls it."""
     status[0, 0] = 0
     w = mech[20]
+    # full as a run-time bool (not the call sites' literal): one compiled kernel_into for
+    # every caller instead of one per literal (each ~8 s to compile from an empty cache)
+    full = status[0, 0] == 0 and full
     kernel_into(X, Xd, Xdd, mech[14], mech[0], mech[1], mech[2], mech[3], mech[4], mech[5], mech[6],
                 mech[7], mech[8], mech[9], mech[10], mech[11], mech[12], mech[13], fpn, mech[16], 1e-6, full,
                 F, lengths, speeds, mech[17], mech[15], mech[15], status, mech[18], mech[18], mech[19], mech[18],

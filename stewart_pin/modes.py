@@ -322,7 +322,7 @@ def rest_linearization(mechanisms, X, singular_tol: float = 1e-6):
     as :func:`rest_dynamics` (its ``G`` by central differences: ~1e-10 relative)."""
     from ._rest_kernel import rest_terms
 
-    X = _poses(X)
+    X = np.require(_poses(X), float, ["C", "W"])  # one compiled signature (not a read-only view's)
     mechanisms = list(mechanisms)
     s, _, fpn, kpn, errors = _rest_inputs(mechanisms, X, singular_tol)
     M, N, L = len(mechanisms), len(X), s.base.shape[1]

@@ -80,8 +80,9 @@ def split_integral(times: np.ndarray, values: np.ndarray, breaks: tuple[Break, .
     """
     from ._integrals_kernel import split_integrals  # numba loads with the first integral
 
-    t = np.ascontiguousarray(times, dtype=float)
-    y = np.ascontiguousarray(values, dtype=float)
+    # C-contiguous and writable: one compiled signature for every caller
+    t = np.require(times, float, ["C", "W"])
+    y = np.require(values, float, ["C", "W"])
     lo, hi = (t[0], t[-1]) if span is None else span
     positive, negative = np.zeros(y.shape[1]), np.zeros(y.shape[1])
     samples = np.array([b.sample for b in breaks], dtype=np.int64)
