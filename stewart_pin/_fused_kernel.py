@@ -24,6 +24,8 @@ _jit = numba.njit(cache=True, error_model="numpy", fastmath={"contract"}, nogil=
 # calls. A call of the NRT version pays two atomic count updates per array argument
 # (~40), more than the physics of one sample costs
 _jit_bare = numba.njit(cache=True, error_model="numpy", fastmath={"contract"}, nogil=True, _nrt=False)
+# inlined into the caller's IR (numba's inline="always"): small helpers of the compiled loops
+_inline = numba.njit(cache=True, error_model="numpy", fastmath={"contract"}, nogil=True, inline="always")
 
 
 # 3-vectors as tuples: numba keeps them in registers
@@ -176,6 +178,52 @@ def _inverse_frobenius2(LU, y):
             y[c] = s / LU[c, c]
             total += y[c] * y[c]
     return total
+
+
+@_inline
+def _lu6(A, piv):
+    """LU factorization with partial pivoting of A (6x6) in place (L unit-lower below the
+    diagonal, U on and above; rows swapped as in LAPACK getrf, ``piv[c]`` the row swapped
+    with row c); False when a pivot is exactly zero. With :func:`_lu_solve6`, for callers
+    that solve several right-hand sides with one factorization (:func:`_solve6` solves one
+    while it factorizes)."""
+    for c in range(6):
+        p = c
+        best = abs(A[c, c])
+        for r in range(c + 1, 6):
+            if abs(A[r, c]) > best:
+                best, p = abs(A[r, c]), r
+        if not best > 0.0:
+            return False
+        piv[c] = p
+        if p != c:
+            for q in range(6):
+                A[c, q], A[p, q] = A[p, q], A[c, q]
+        inv = 1.0 / A[c, c]
+        for r in range(c + 1, 6):
+            A[r, c] *= inv
+            fac = A[r, c]
+            if fac != 0.0:
+                for q in range(c + 1, 6):
+                    A[r, q] -= fac * A[c, q]
+    return True
+
+
+@_inline
+def _lu_solve6(A, piv, b):
+    """``b = M^-1 b`` in place with M's factors from :func:`_lu6`."""
+    for c in range(6):  # the row swaps first (whole rows were swapped), then L y = P b
+        p = piv[c]
+        if p != c:
+            b[c], b[p] = b[p], b[c]
+    for c in range(6):
+        for r in range(c + 1, 6):
+            b[r] -= A[r, c] * b[c]
+    for c in range(5, -1, -1):
+        acc = b[c]
+        for q in range(c + 1, 6):
+            acc -= A[c, q] * b[q]
+        b[c] = acc / A[c, c]
 
 
 @_jit

@@ -47,8 +47,8 @@ import math
 import numba
 import numpy as np
 
-from ._fused_kernel import (SINGULAR_JACOBIAN, SINGULAR_UJOINT, ZERO_LENGTH, _add, _comb, _cross, _dot, _mat,
-                            _norm_unit, _scale, _sub, _vec)
+from ._fused_kernel import (SINGULAR_JACOBIAN, SINGULAR_UJOINT, ZERO_LENGTH, _add, _comb, _cross, _dot, _lu6,
+                            _lu_solve6, _mat, _norm_unit, _scale, _sub, _vec)
 
 __all__ = ["rest_terms", "lowest_frequencies", "lowest_eigenvalue"]
 
@@ -58,50 +58,6 @@ _jit = numba.njit(cache=True, error_model="numpy", fastmath={"contract"}, nogil=
 _jit_bare = numba.njit(cache=True, error_model="numpy", fastmath={"contract"}, nogil=True, _nrt=False)
 
 _EPS = 2.220446049250313e-16
-
-
-@_jit_bare
-def _lu6(A, piv):
-    """``P A = L U`` of the 6x6 ``A`` in place (partial pivoting, as :func:`_fused_kernel._solve6`);
-    ``piv[c]`` the row swapped with row c. False when a pivot is exactly zero."""
-    for c in range(6):
-        p = c
-        best = abs(A[c, c])
-        for r in range(c + 1, 6):
-            v = abs(A[r, c])
-            if v > best:
-                best, p = v, r
-        if not best > 0.0:
-            return False
-        piv[c] = p
-        if p != c:
-            for q in range(6):
-                A[c, q], A[p, q] = A[p, q], A[c, q]
-        inv = 1.0 / A[c, c]
-        for r in range(c + 1, 6):
-            fac = A[r, c] * inv
-            A[r, c] = fac
-            if fac != 0.0:
-                for q in range(c + 1, 6):
-                    A[r, q] -= fac * A[c, q]
-    return True
-
-
-@_jit_bare
-def _lu_solve6(LU, piv, b):
-    """``b <- A^-1 b`` from the factors of :func:`_lu6`."""
-    for c in range(6):  # P b (the swaps moved whole rows, multipliers included)
-        p = piv[c]
-        if p != c:
-            b[c], b[p] = b[p], b[c]
-    for c in range(6):
-        for r in range(c + 1, 6):
-            b[r] -= LU[r, c] * b[c]
-    for c in range(5, -1, -1):
-        s = b[c]
-        for q in range(c + 1, 6):
-            s -= LU[c, q] * b[q]
-        b[c] = s / LU[c, c]
 
 
 @_jit_bare

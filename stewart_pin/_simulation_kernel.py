@@ -17,7 +17,7 @@ import math
 import numba
 import numpy as np
 
-from ._fused_kernel import kernel_into
+from ._fused_kernel import _lu6, _lu_solve6, kernel_into
 
 __all__ = ["run", "gas_force", "quintic", "OK", "NON_FINITE", "DIVERGED", "NO_CONVERGENCE"]
 
@@ -144,49 +144,6 @@ def _mass_matrix(mech, gas, has_gas, X, Xd, M, X1, Xd1, Xdd1, fpn1, F1, le1, sp1
 
 
 @_inline
-def _lu6(A, piv):
-    """LU factorization with partial pivoting of A (6x6) in place (L unit-lower below the
-    diagonal, U on and above; rows swapped as in LAPACK getrf); False when singular."""
-    for c in range(6):
-        p = c
-        best = abs(A[c, c])
-        for r in range(c + 1, 6):
-            if abs(A[r, c]) > best:
-                best, p = abs(A[r, c]), r
-        if not best > 0.0:
-            return False
-        piv[c] = p
-        if p != c:
-            for q in range(6):
-                A[c, q], A[p, q] = A[p, q], A[c, q]
-        inv = 1.0 / A[c, c]
-        for r in range(c + 1, 6):
-            A[r, c] *= inv
-            fac = A[r, c]
-            if fac != 0.0:
-                for q in range(c + 1, 6):
-                    A[r, q] -= fac * A[c, q]
-    return True
-
-
-@_inline
-def _lu_solve(A, piv, b):
-    """``b = M^-1 b`` in place with M's factors from :func:`_lu6`."""
-    for c in range(6):  # the row swaps first (whole rows were swapped), then L y = P b
-        p = piv[c]
-        if p != c:
-            b[c], b[p] = b[p], b[c]
-    for c in range(6):
-        for r in range(c + 1, 6):
-            b[r] -= A[r, c] * b[c]
-    for c in range(5, -1, -1):
-        acc = b[c]
-        for q in range(c + 1, 6):
-            acc -= A[c, q] * b[q]
-        b[c] = acc / A[c, c]
-
-
-@_inline
 def _adams_history(LU, piv, fcmd, f0, qv, Ah, Fh, Gh, n_hist, corr):
     """For the Adams steps of a control period with command fcmd and lag start f0 (the
     force ``fcmd + (f0 - fcmd) exp(-lam tau)``): ``qv = M^-1 (f0 - fcmd)``, the lag's part
@@ -195,11 +152,11 @@ def _adams_history(LU, piv, fcmd, f0, qv, Ah, Fh, Gh, n_hist, corr):
     acceleration is affine in the force, (S1))."""
     for j in range(6):
         qv[j] = f0[j] - fcmd[j]
-    _lu_solve(LU, piv, qv)
+    _lu_solve6(LU, piv, qv)
     for d in range(n_hist):
         for j in range(6):
             corr[j] = fcmd[j] - Fh[d, j]
-        _lu_solve(LU, piv, corr)
+        _lu_solve6(LU, piv, corr)
         for j in range(6):
             Gh[d, j] = Ah[d, j] + corr[j]
 
@@ -226,7 +183,7 @@ def _acceleration(mech, gas, has_gas, X, Xd, f, a, LU, piv, delta, rtol, atol, m
             return code, it
         for i in range(6):
             corr[i] = f[i] - F1[0, 0, i]
-        _lu_solve(LU, piv, corr)
+        _lu_solve6(LU, piv, corr)
         big, size = 0.0, 0.0
         for j in range(6):
             a[j] += corr[j]
@@ -438,7 +395,7 @@ def _loop(mech, gas, has_gas, X0, Xd0, l_ref, ff, kp, ki, kd, period, n_sub, bet
                         for j in range(6):
                             for i in range(6):
                                 corr[i] = Mnew[i, j]
-                            _lu_solve(LU, piv, corr)
+                            _lu_solve6(LU, piv, corr)
                             for i in range(6):
                                 delta = max(delta, abs(corr[i] - (1.0 if i == j else 0.0)))
                         delta *= 6.0
@@ -474,7 +431,7 @@ def _loop(mech, gas, has_gas, X0, Xd0, l_ref, ff, kp, ki, kd, period, n_sub, bet
                     corr[i] = fstage[i] - f_last[i]
                     f_last[i] = fstage[i]
                 if have_M and not ab:
-                    _lu_solve(LU, piv, corr)
+                    _lu_solve6(LU, piv, corr)
                     for j in range(6):
                         a[j] += corr[j]
                 # M drifts about linearly: the part of the last interval's drift since the refresh
@@ -497,7 +454,7 @@ def _loop(mech, gas, has_gas, X0, Xd0, l_ref, ff, kp, ki, kd, period, n_sub, bet
                     Ah[0, j] = ka[0, j]
                     Fh[0, j] = fcmd[j] + (f0[j] - fcmd[j]) * (en if ab else en * lag_w[0])
                     corr[j] = fcmd[j] - Fh[0, j]
-                _lu_solve(LU, piv, corr)
+                _lu_solve6(LU, piv, corr)
                 for j in range(6):
                     Gh[0, j] = Ah[0, j] + corr[j]
                 n_hist = min(n_hist + 1, 4)
